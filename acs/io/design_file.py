@@ -7,7 +7,10 @@ scenarios) are relative to the design file's folder. Every error is a
 echoing the value, e.g. ``designs/seed_lqg.toml: controller.lqr: unknown key 'theta_mx_deg'
 (did you mean 'theta_max_deg'?)``; a missing model file is named as such.
 
-Public API: :func:`load_design`, :func:`parse_design`, :data:`SCHEMA_VERSION`.
+Public API: :func:`load_design`, :func:`parse_design`, :data:`SCHEMA_VERSION`. The
+``[actuators]``/``[sensors]`` tables are read by :mod:`acs.io.hardware_file`, the
+``[[requirement]]`` tables by :mod:`acs.io.requirement_file`; :func:`write_design_outputs`
+(:mod:`acs.io.design_output`) is re-exported here.
 """
 
 from __future__ import annotations
@@ -16,8 +19,6 @@ import math
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
-
-import numpy as np
 
 from acs.design.errors import DesignError
 from acs.design.filters import Notch
@@ -28,7 +29,6 @@ from acs.design.mpc import MpcSettings
 from acs.design.mpc_qp import QpFormulation, StateBounds
 from acs.design.placement import NotchPolicy
 from acs.design.spec import (
-    LOOP_NAMES,
     ControllerFamily,
     Decoupling,
     DesignSpec,
@@ -38,12 +38,14 @@ from acs.design.spec import (
     NotchSpec,
     PdNotchSpec,
     PlantSpec,
-    Quantity,
-    Requirement,
     SamplingSpec,
 )
 from acs.errors import AcsInputError
-from acs.io.toml_schema import MISSING, Table, is_number, show, type_name
+from acs.io.design_output import write_design_outputs
+from acs.io.design_table import DesignTable
+from acs.io.hardware_file import parse_actuators, parse_sensors
+from acs.io.requirement_file import parse_requirement
+from acs.io.toml_schema import Table, show, type_name
 from acs.model.linearise import Reference
 from acs.model.plant import Truncation
 from acs.model.truncation import TruncationRule
@@ -116,69 +118,7 @@ _MPC = (
     "slack_weight",
     "slack_quadratic",
 )
-_REQ = (
-    "id",
-    "quantity",
-    "min",
-    "max",
-    "loops",
-    "scenario",
-    "description",
-    "frequency_dispersion",
-    "stabilisation",
-    "band_deg",
-    "metric",
-    "signal",
-    "window_s",
-    "after_s",
-)
 _VER = ("scenarios",)
-
-
-class _T(Table):
-    """A :class:`Table` whose errors are :class:`DesignError`."""
-
-    def error(self, message: str) -> DesignError:  # type: ignore[override]
-        return DesignError(message, where=self.where)
-
-    def table(self, key: str) -> _T:
-        value = self._get(key, MISSING)
-        if not isinstance(value, dict):
-            raise self.error(
-                f"{self.name(key)} must be a table, got {type_name(value)} {show(value)}"
-            )
-        return _T(value, self.where, self.name(key) + ".")
-
-    def sub(self, key: str, allowed: tuple[str, ...]) -> _T:
-        """Optional sub-table (empty if absent), unknown keys checked."""
-        t = self.table(key) if self.has(key) else _T({}, self.where, self.name(key) + ".")
-        t.check_keys(allowed)
-        return t
-
-    def triple(
-        self, key: str, *, scale: float = 1.0, default: object = MISSING, positive: bool = True
-    ) -> tuple[float, float, float]:
-        """A number (all three axes) or an array of 3 numbers, times ``scale``."""
-        if not self.has(key):
-            if default is MISSING:
-                raise self.error(f"missing required key {self.name(key)!r}")
-            return default  # type: ignore[return-value]
-        v = self.data[key]
-        arr = np.full(3, self.number(key)) if is_number(v) else self.array(key, (3,))
-        if positive and np.any(arr <= 0):
-            raise self.error(f"{self.name(key)} must be > 0, got {show(v)}")
-        a = arr * scale
-        return (float(a[0]), float(a[1]), float(a[2]))
-
-    def flag(self, key: str, default: bool) -> bool:
-        if not self.has(key):
-            return default
-        v = self.data[key]
-        if not isinstance(v, bool):
-            raise self.error(
-                f"{self.name(key)} must be true or false, got {type_name(v)} {show(v)}"
-            )
-        return v
 
 
 def load_design(path: Path) -> DesignSpec:
@@ -209,7 +149,7 @@ def parse_design(
     """Build a :class:`DesignSpec` from a parsed document (paths relative to ``base_dir``)."""
     if not isinstance(doc, dict):
         raise DesignError("a design file must be a TOML table", where=where)
-    top = _T(doc, where)
+    top = DesignTable(doc, where)
     _schema(top)
     top.check_keys(_TOP, required=("name", "model", "sampling", "controller"))
     name = top.string("name")
@@ -226,7 +166,9 @@ def parse_design(
         actuators, sensors = _hardware(top)
         family, controller = _controller(top.sub("controller", _CTRL), actuators, sampling)
         scenarios = _scenarios(top.sub("verification", _VER), base_dir)
-        reqs = tuple(_requirement(e, k, where) for k, e in enumerate(top.table_list("requirement")))
+        reqs = tuple(
+            parse_requirement(e, k, where) for k, e in enumerate(top.table_list("requirement"))
+        )
         return DesignSpec(
             name=name,
             description=top.string("description", default=""),
@@ -254,7 +196,7 @@ def parse_design(
         raise DesignError(exc.detail, where=loc) from None
 
 
-def _schema(top: _T) -> None:
+def _schema(top: DesignTable) -> None:
     if not top.has("schema_version"):
         raise top.error(f"missing required key 'schema_version' (this acs reads {SCHEMA_VERSION})")
     v = top.data["schema_version"]
@@ -262,7 +204,7 @@ def _schema(top: _T) -> None:
         raise top.error(f"unsupported schema_version {show(v)} (this acs reads {SCHEMA_VERSION})")
 
 
-def _plant(t: _T) -> PlantSpec:
+def _plant(t: DesignTable) -> PlantSpec:
     ref = t.string("reference", default="inertial", choices=[r.value for r in Reference])
     trunc = None
     default = t.optional_string("truncation")
@@ -288,7 +230,7 @@ def _plant(t: _T) -> PlantSpec:
     )
 
 
-def _rule(t: _T, key: str) -> TruncationRule:
+def _rule(t: DesignTable, key: str) -> TruncationRule:
     text = t.string(key)
     try:
         return TruncationRule.parse(text)
@@ -296,7 +238,7 @@ def _rule(t: _T, key: str) -> TruncationRule:
         raise t.error(f"{t.name(key)}: {exc.detail}") from None
 
 
-def _sampling(t: _T) -> SamplingSpec:
+def _sampling(t: DesignTable) -> SamplingSpec:
     rate = t.number("rate_hz", positive=True)
     delay = t.number("delay_s", default=0.0, nonnegative=True)
     if delay > 1.0 / rate * (1 + 1e-12):
@@ -307,25 +249,24 @@ def _sampling(t: _T) -> SamplingSpec:
     return SamplingSpec(dt=1.0 / rate, delay=delay)
 
 
-def _hardware(top: _T) -> tuple[ActuatorSet | None, SensorSuite | None]:
+def _hardware(top: DesignTable) -> tuple[ActuatorSet | None, SensorSuite | None]:
     """``[actuators]`` and ``[sensors]`` in the scenario-file format (docs/verification.md),
-    parsed by the verification engine's own reader so both files mean the same."""
-    from acs.io import scenario_file as sf
-
+    parsed by the scenario files' own reader (:mod:`acs.io.hardware_file`) so both files mean
+    the same."""
     act = sens = None
     if top.has("actuators"):
-        act = sf.parse_actuators(
+        act = parse_actuators(
             Table.of(top.data["actuators"], where=f"{top.where}: actuators", name="actuators")
         )
     if top.has("sensors"):
-        sens = sf.parse_sensors(
+        sens = parse_sensors(
             Table.of(top.data["sensors"], where=f"{top.where}: sensors", name="sensors")
         )
     return act, sens
 
 
 def _controller(
-    t: _T, act: ActuatorSet | None, sampling: SamplingSpec
+    t: DesignTable, act: ActuatorSet | None, sampling: SamplingSpec
 ) -> tuple[ControllerFamily, PdNotchSpec | LqgSpec | MpcSpec]:
     fam = ControllerFamily(t.string("family", choices=[f.value for f in ControllerFamily]))
     own = {
@@ -388,7 +329,7 @@ def _controller(
     return fam, MpcSpec(weights=weights, estimator=est, settings=settings)
 
 
-def _lqr(t: _T, capacity: tuple[float, float, float] | None) -> LqrWeights:
+def _lqr(t: DesignTable, capacity: tuple[float, float, float] | None) -> LqrWeights:
     t.check_keys(_LQR, required=("theta_max_deg", "omega_max_deg_s"))
     energy = (
         t.number("elastic_energy_max_J", positive=True)
@@ -407,7 +348,7 @@ def _lqr(t: _T, capacity: tuple[float, float, float] | None) -> LqrWeights:
 
 
 def _torque_weight(
-    t: _T, capacity: tuple[float, float, float] | None
+    t: DesignTable, capacity: tuple[float, float, float] | None
 ) -> tuple[float, float, float]:
     if t.has("torque_max_Nm"):
         return t.triple("torque_max_Nm")
@@ -416,7 +357,7 @@ def _torque_weight(
     return capacity
 
 
-def _pd(t: _T, sampling: SamplingSpec) -> PdNotchSpec:
+def _pd(t: DesignTable, sampling: SamplingSpec) -> PdNotchSpec:
     pd = t.sub("pd", _PD)
     which = pd.exactly_one(("bandwidth_hz", "phase_margin_deg"))
     roll = t.sub("rolloff", _ROLL)
@@ -440,7 +381,11 @@ def _pd(t: _T, sampling: SamplingSpec) -> PdNotchSpec:
         )
     notches = []
     for k, entry in enumerate(t.table_list("notch")):
-        nt = _T(entry, t.where, f"controller.notch[{k}].") if isinstance(entry, dict) else None
+        nt = (
+            DesignTable(entry, t.where, f"controller.notch[{k}].")
+            if isinstance(entry, dict)
+            else None
+        )
         if nt is None:
             raise t.error(f"controller.notch[{k}] must be a table, got {type_name(entry)}")
         notches.append(_notch(nt, sampling))
@@ -468,7 +413,7 @@ def _pd(t: _T, sampling: SamplingSpec) -> PdNotchSpec:
     )
 
 
-def _notch(t: _T, sampling: SamplingSpec) -> NotchSpec:
+def _notch(t: DesignTable, sampling: SamplingSpec) -> NotchSpec:
     t.check_keys(_NOTCH, required=("freq_hz",))
     f = t.number("freq_hz", positive=True)
     if f >= sampling.nyquist_hz:
@@ -502,117 +447,10 @@ def _notch(t: _T, sampling: SamplingSpec) -> NotchSpec:
     return NotchSpec(notch=notch, axes=axes)
 
 
-def _scenarios(t: _T, base_dir: Path) -> tuple[Path, ...]:
+def _scenarios(t: DesignTable, base_dir: Path) -> tuple[Path, ...]:
     if not t.has("scenarios"):
         return ()
     v = t.data["scenarios"]
     if not isinstance(v, list) or any(not isinstance(s, str) for s in v):
         raise t.error(f"{t.name('scenarios')} must be a list of file names, got {show(v)}")
     return tuple((Path(base_dir) / s).resolve() for s in v)
-
-
-def _requirement(entry: object, k: int, where: str) -> Requirement:
-    if not isinstance(entry, dict):
-        raise DesignError(f"requirement[{k}] must be a table, got {type_name(entry)}", where=where)
-    t = _T(entry, where, f"requirement[{k}].")
-    t.check_keys(_REQ, required=("id", "quantity"))
-    rid = t.string("id")
-    keys = [q.key for q in Quantity]
-    qty = Quantity.from_key(t.string("quantity", choices=keys))
-    t = _T(entry, where, f"requirement {rid!r}: ")
-    sense = t.exactly_one(("min", "max"))
-    if sense != qty.sense:
-        raise t.error(
-            f"{qty.key} is a {qty.sense}imum requirement: give {qty.sense!r}, not {sense!r}"
-        )
-    limit = t.number(sense)
-    loops: tuple[str, ...] = ()
-    scenario = None
-    if qty.context == "loop":
-        v = t.data.get("loops", ["T_x", "T_y", "T_z"])
-        if not isinstance(v, list) or not v or any(not isinstance(s, str) for s in v):
-            raise t.error(f"loops must be a list of loop names, got {show(v)}")
-        for s in v:
-            if s not in LOOP_NAMES:
-                raise t.error(f"unknown loop {s!r}; loops: {', '.join(LOOP_NAMES)}")
-        loops = tuple(v)
-        if t.has("scenario"):
-            raise t.error(f"{qty.key} is a loop requirement: it takes loops, not a scenario")
-    else:
-        scenario = t.string("scenario")
-        if t.has("loops"):
-            raise t.error(f"{qty.key} is a scenario requirement: it takes a scenario, not loops")
-    params: dict[str, float | str] = {}
-    for key in ("frequency_dispersion", "band_deg", "window_s", "after_s"):
-        if t.has(key):
-            params[key] = t.number(key, nonnegative=True)
-    if t.has("stabilisation"):
-        params["stabilisation"] = t.string("stabilisation", choices=("gain", "gain_or_phase"))
-    if t.has("metric"):
-        params["metric"] = t.string("metric", choices=("peak", "rms", "ape", "rpe", "final"))
-    if t.has("signal"):
-        params["signal"] = t.string("signal")
-    return Requirement(
-        id=rid,
-        quantity=qty,
-        limit=limit,
-        loops=loops,
-        scenario=scenario,
-        params=params,
-        description=t.string("description", default=""),
-    )
-
-
-def write_design_outputs(
-    summary: Mapping[str, object],
-    compensator: object,
-    out_dir: Path,
-    *,
-    force: bool = False,
-) -> list[Path]:
-    """Write ``design.json`` (the summary) and ``compensator.npz`` (``A, B, C, D, dt`` and
-    the input/output/state names of the discrete compensator) into ``out_dir``.
-
-    Existing files are replaced only with ``force`` or when ``out_dir`` lies under a
-    ``reports/`` folder (acs's own generated outputs).
-    """
-    import json
-
-    out_dir = Path(out_dir)
-    files = [out_dir / "design.json", out_dir / "compensator.npz"]
-    generated = "reports" in out_dir.resolve().parts
-    for f in files:
-        if f.exists() and not (force or generated):
-            raise DesignError(f"--out: {f} exists; pass --force to overwrite it")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise DesignError(f"--out {out_dir} is not a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    files[0].write_text(json.dumps(_jsonable(summary), indent=2) + "\n", encoding="utf-8")
-    sys = compensator
-    np.savez(
-        files[1],
-        A=np.asarray(sys.A),  # type: ignore[attr-defined]
-        B=np.asarray(sys.B),  # type: ignore[attr-defined]
-        C=np.asarray(sys.C),  # type: ignore[attr-defined]
-        D=np.asarray(sys.D),  # type: ignore[attr-defined]
-        dt=float(sys.dt),  # type: ignore[attr-defined]
-        inputs=np.array(sys.input_labels),  # type: ignore[attr-defined]
-        outputs=np.array(sys.output_labels),  # type: ignore[attr-defined]
-        states=np.array(sys.state_labels),  # type: ignore[attr-defined]
-    )
-    return files
-
-
-def _jsonable(o: object) -> object:
-    """Plain JSON (non-finite floats -> None, numpy -> Python)."""
-    if isinstance(o, Mapping):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, np.ndarray):
-        return _jsonable(o.tolist())
-    if isinstance(o, np.generic):
-        return _jsonable(o.item())
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    return o

@@ -9,29 +9,23 @@ Quaternions: scalar first; one whose norm differs from 1 by at most ``QUAT_NORMA
 (1e-3) is normalised (by more than 1e-9 with a warning in ``Scenario.warnings``), any
 other is an error. Axis vectors are normalised (they only give a direction).
 
-:func:`write_result` writes a run's CSV, NPZ and JSON summary into a directory (this module
-is the I/O edge of the verification package).
+The ``[actuators]`` and ``[sensors]`` tables are read by :mod:`acs.io.hardware_file`
+(:func:`parse_actuators`, :func:`parse_sensors`); a run's CSV, NPZ and JSON outputs are
+written by :func:`acs.io.result_file.write_result`. Both are re-exported here.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from acs.errors import AcsInputError, ModelError
-from acs.io.toml_schema import MISSING, Table, show, type_name
+from acs.io.hardware_file import parse_actuators, parse_sensors
+from acs.io.result_file import write_result
+from acs.io.toml_schema import Table, show, type_name
 from acs.model.attitude import IDENTITY, from_rotvec, qmul
-from acs.verify.actuators import (
-    ActuatorSet,
-    IdealTorque,
-    ReactionWheels,
-    SolarArrayDrive,
-    pyramid_axes,
-)
 from acs.verify.integrator import IntegrationMethod
 from acs.verify.reference import (
     ConstantTorque,
@@ -42,7 +36,6 @@ from acs.verify.reference import (
     SlewProfile,
     SlewReference,
 )
-from acs.verify.result import SimulationResult
 from acs.verify.scenario import (
     Checks,
     InitialConditions,
@@ -51,7 +44,6 @@ from acs.verify.scenario import (
     PDSpec,
     Scenario,
 )
-from acs.verify.sensors import ARCSEC, Gyro, HingeEncoder, SensorSuite, StarTracker
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -66,7 +58,6 @@ __all__ = [
 SCHEMA_VERSION = 1
 QUAT_NORMALISE_TOL = 1e-3
 DEG = np.pi / 180.0
-RPM = 2.0 * np.pi / 60.0
 
 _TOP = (
     "schema_version",
@@ -134,10 +125,6 @@ def _boolean(t: Table, key: str, default: bool) -> bool:
     return v
 
 
-def _sub(t: Table, key: str) -> Table:
-    return t.table(key)
-
-
 def _quaternion(t: Table, key: str, warnings: list[str]) -> np.ndarray:
     q = t.array(key, (4,))
     norm = float(np.linalg.norm(q))
@@ -158,23 +145,6 @@ def _axis(t: Table, key: str) -> np.ndarray:
     if n < 1e-12:
         raise t.error(f"{t.name(key)} must be a non-zero vector, got {show(a)}")
     return a / n
-
-
-def _vec_or_scalar(
-    t: Table, key: str, scale: float, default: object = MISSING, nonneg: bool = True
-) -> np.ndarray:
-    if key not in t.data:
-        if default is MISSING:
-            raise t.error(f"missing required key {t.name(key)!r}")
-        return np.asarray(default, dtype=float)
-    v = t.data[key]
-    if isinstance(v, list):
-        arr = t.array(key, (3,))
-    else:
-        arr = np.full(3, t.number(key, nonnegative=nonneg))
-    if nonneg and np.any(arr < 0):
-        raise t.error(f"{t.name(key)} must be >= 0, got {show(arr)}")
-    return arr * scale
 
 
 def _named_numbers(t: Table, key: str, scale: float) -> dict[str, float]:
@@ -225,8 +195,9 @@ def _parse(doc: object, *, where: str, orbit: object | None, warnings: list[str]
     )
     dists = tuple(_disturbance(e, i, where) for i, e in enumerate(top.table_list("disturbance")))
     controller = _controller(section("controller"))
-    actuators = _actuators(section("actuators"))
-    sensors = _sensors(section("sensors"))
+    act, sens = section("actuators"), section("sensors")
+    actuators = parse_actuators(act) if act is not None else None
+    sensors = parse_sensors(sens) if sens is not None else None
     integrator = _integrator(section("integrator"))
     metrics = _metrics(section("metrics"))
     checks = _checks(section("checks"))
@@ -411,153 +382,6 @@ def _controller(t: Table | None) -> PDSpec | None:
     )
 
 
-def _actuators(t: Table | None) -> ActuatorSet | None:
-    if t is None:
-        return None
-    t.check_keys(("torque", "ideal", "wheels", "drive"))
-    kind = t.string(
-        "torque", default="wheels" if t.has("wheels") else "ideal", choices=("ideal", "wheels")
-    )
-    if kind == "wheels" and not t.has("wheels"):
-        raise t.error("torque = 'wheels' needs an [actuators.wheels] table")
-    if kind == "ideal" and t.has("wheels"):
-        raise t.error("torque = 'ideal' but an [actuators.wheels] table is given; remove one")
-    if kind == "ideal":
-        lim = None
-        if t.has("ideal"):
-            it = _sub(t, "ideal")
-            it.check_keys(("torque_limit_Nm",))
-            lim = it.number("torque_limit_Nm", positive=True) if it.has("torque_limit_Nm") else None
-        torque: IdealTorque | ReactionWheels = IdealTorque(torque_limit=lim)
-    else:
-        torque = _wheels(_sub(t, "wheels"))
-    drives = []
-    if t.has("drive"):
-        dt_ = _sub(t, "drive")
-        for h in dt_.data:
-            d = dt_.table(h)
-            d.check_keys(
-                ("torque_limit_Nm", "kp_Nm_per_rad", "kd_Nms_per_rad"),
-                required=("torque_limit_Nm",),
-            )
-            drives.append(
-                SolarArrayDrive(
-                    hinge=h,
-                    torque_limit=d.number("torque_limit_Nm", positive=True),
-                    kp=d.number("kp_Nm_per_rad", default=0.0, nonnegative=True),
-                    kd=d.number("kd_Nms_per_rad", default=0.0, nonnegative=True),
-                )
-            )
-    return ActuatorSet(torque=torque, drives=tuple(drives))
-
-
-def _wheels(t: Table) -> ReactionWheels:
-    t.check_keys(
-        (
-            "layout",
-            "count",
-            "pyramid_angle_deg",
-            "axes",
-            "spin_inertia_kgm2",
-            "torque_limit_Nm",
-            "momentum_limit_Nms",
-            "max_speed_rpm",
-            "viscous_Nms_per_rad",
-            "coulomb_Nm",
-            "coulomb_speed_rad_s",
-            "null_space_gain_per_s",
-            "bias_momentum_Nms",
-        ),
-        required=("spin_inertia_kgm2", "torque_limit_Nm"),
-    )
-    layout = t.string("layout", default="pyramid", choices=("orthogonal", "pyramid", "custom"))
-    if layout == "orthogonal":
-        axes = np.eye(3)
-    elif layout == "pyramid":
-        axes = pyramid_axes(
-            t.integer("count", default=4, low=3, high=12),
-            beta=t.number("pyramid_angle_deg", default=54.7356) * DEG,
-        )
-    else:
-        if not t.has("axes"):
-            raise t.error("layout = 'custom' needs axes = [[x, y, z], ...]")
-        axes = t.array("axes", (None, 3)).T
-    for key in ("count", "pyramid_angle_deg"):
-        if t.has(key) and layout != "pyramid":
-            raise t.error(f"{t.name(key)} applies to layout = 'pyramid' only")
-    if t.has("axes") and layout != "custom":
-        raise t.error("axes applies to layout = 'custom' only")
-    n = axes.shape[1]
-    J = t.data["spin_inertia_kgm2"]
-    J_spin = (
-        t.array("spin_inertia_kgm2", (n,))
-        if isinstance(J, list)
-        else np.full(n, t.number("spin_inertia_kgm2", positive=True))
-    )
-    if np.any(J_spin <= 0):
-        raise t.error(f"spin_inertia_kgm2 must be > 0, got {show(J_spin)}")
-    key = t.exactly_one(("momentum_limit_Nms", "max_speed_rpm"))
-    if key == "momentum_limit_Nms":
-        h_max = t.number(key, positive=True)
-    else:
-        h_max = float(t.number(key, positive=True) * RPM * np.min(J_spin))
-    bias = t.array("bias_momentum_Nms", (n,)) if t.has("bias_momentum_Nms") else None
-    if bias is not None and np.any(np.abs(bias) >= h_max):
-        raise t.error(
-            f"bias_momentum_Nms must be within the momentum limit {h_max:g}, got {show(bias)}"
-        )
-    return ReactionWheels(
-        axes=axes,
-        J_spin=J_spin,
-        torque_limit=t.number("torque_limit_Nm", positive=True),
-        momentum_limit=h_max,
-        viscous=t.number("viscous_Nms_per_rad", default=0.0, nonnegative=True),
-        coulomb=t.number("coulomb_Nm", default=0.0, nonnegative=True),
-        coulomb_speed=t.number("coulomb_speed_rad_s", default=0.5, positive=True),
-        null_gain=t.number("null_space_gain_per_s", default=0.0, nonnegative=True),
-        bias_momentum=bias,
-    )
-
-
-def _sensors(t: Table | None) -> SensorSuite | None:
-    if t is None:
-        return None
-    t.check_keys(("star_tracker", "gyro", "encoder"))
-    st = gy = enc = None
-    if t.has("star_tracker"):
-        s = _sub(t, "star_tracker")
-        s.check_keys(("noise_arcsec", "rate_hz", "latency_s"))
-        st = StarTracker(
-            noise=_vec_or_scalar(s, "noise_arcsec", ARCSEC, default=np.zeros(3)),
-            rate_hz=s.number("rate_hz", positive=True) if s.has("rate_hz") else None,
-            latency=s.number("latency_s", default=0.0, nonnegative=True),
-        )
-    if t.has("gyro"):
-        g = _sub(t, "gyro")
-        g.check_keys(
-            ("arw_deg_per_rt_h", "rrw_deg_per_h_per_rt_h", "bias_deg_h", "scale_factor_ppm")
-        )
-        gy = Gyro(
-            arw=g.number("arw_deg_per_rt_h", default=0.0, nonnegative=True) * DEG / 60.0,
-            rrw=g.number("rrw_deg_per_h_per_rt_h", default=0.0, nonnegative=True)
-            * DEG
-            / 3600.0
-            / 60.0,
-            bias=_vec_or_scalar(g, "bias_deg_h", DEG / 3600.0, default=np.zeros(3), nonneg=False),
-            scale_factor=_vec_or_scalar(
-                g, "scale_factor_ppm", 1e-6, default=np.zeros(3), nonneg=False
-            ),
-        )
-    if t.has("encoder"):
-        e = _sub(t, "encoder")
-        e.check_keys(("resolution_deg", "noise_deg"))
-        enc = HingeEncoder(
-            resolution=e.number("resolution_deg", default=0.0, nonnegative=True) * DEG,
-            noise=e.number("noise_deg", default=0.0, nonnegative=True) * DEG,
-        )
-    return SensorSuite(star_tracker=st, gyro=gy, encoder=enc)
-
-
 def _integrator(t: Table | None) -> IntegratorSettings:
     if t is None:
         return IntegratorSettings()
@@ -656,44 +480,3 @@ def _checks(t: Table | None) -> Checks:
         allow_torque_saturation=_boolean(t, "allow_torque_saturation", True),
         allow_momentum_saturation=_boolean(t, "allow_momentum_saturation", True),
     )
-
-
-def parse_actuators(t: Table) -> ActuatorSet:
-    """An ``[actuators]`` table (scenario-file format) -> :class:`ActuatorSet` (also read by
-    design files, so both mean the same)."""
-    out = _actuators(t)
-    assert out is not None
-    return out
-
-
-def parse_sensors(t: Table) -> SensorSuite:
-    """A ``[sensors]`` table (scenario-file format) -> :class:`SensorSuite`."""
-    out = _sensors(t)
-    assert out is not None
-    return out
-
-
-# --------------------------------------------------------------------------- outputs
-def write_result(result: SimulationResult, out_dir: Path, *, stem: str | None = None) -> list[Path]:
-    """Write ``<stem>.csv`` (named columns, SI), ``<stem>.npz`` (``data``, ``names``,
-    ``units``) and ``<stem>.json`` (metrics, checks, events, info) into ``out_dir``.
-
-    Never overwrites: an existing file is an error (:class:`acs.errors.AcsInputError`).
-    """
-    out_dir = Path(out_dir)
-    stem = stem or result.scenario
-    paths = [out_dir / f"{stem}{ext}" for ext in (".csv", ".npz", ".json")]
-    existing = [str(p) for p in paths if p.exists()]
-    if existing:
-        raise AcsInputError(f"refusing to overwrite {', '.join(existing)}")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    csv_path, npz_path, json_path = paths
-    with csv_path.open("x", newline="", encoding="utf-8") as fh:
-        csv.writer(fh).writerow(result.names)
-        np.savetxt(fh, result.data, delimiter=",", fmt="%.17g")
-    with npz_path.open("xb") as fh:
-        np.savez(fh, data=result.data, names=np.array(result.names), units=np.array(result.units))
-    with json_path.open("x", encoding="utf-8") as fh:
-        json.dump(result.summary(), fh, indent=2, default=str)
-        fh.write("\n")
-    return paths

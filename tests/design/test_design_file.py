@@ -13,7 +13,8 @@ from acs.design.design import design
 from acs.design.errors import DesignError
 from acs.design.spec import ControllerFamily, Quantity
 from acs.design.summary import design_summary, text_lines
-from acs.io.design_file import _jsonable, load_design
+from acs.io.design_file import load_design
+from acs.io.design_output import _jsonable
 from acs.io.model_file import load_model
 from acs.verify.controller import Controller, LinearController
 
