@@ -205,15 +205,18 @@ def mu_upper_bound(M: ComplexArray, x0: FloatArray | None = None) -> tuple[float
 
     if x0 is None or len(x0) != n - 1:
         # Osborne-style start: equalise row and column norms of |M|.
-        x0 = np.zeros(n - 1)
-        A = np.abs(M) + 1e-300
-        d = np.ones(n)
+        # In log space, clipped like ``scaled``: a decoupled channel (a zero row or column
+        # off the diagonal) would otherwise drive its scaling to 0 or inf.
+        A = np.abs(M)
+        lx = np.zeros(n)
         for _ in range(20):
-            r = (A * (d[:, None] / d[None, :])).sum(axis=1) - np.diag(A)
-            c = (A * (d[:, None] / d[None, :])).sum(axis=0) - np.diag(A)
-            d = d * np.sqrt(np.maximum(c, 1e-300) / np.maximum(r, 1e-300))
-            d /= d[-1]
-        x0 = np.log(d[:-1])
+            d = np.exp(lx)
+            R = A * (d[:, None] / d[None, :])
+            r = R.sum(axis=1) - np.diag(R)
+            c = R.sum(axis=0) - np.diag(R)
+            lx = lx + 0.5 * (np.log(np.maximum(c, 1e-300)) - np.log(np.maximum(r, 1e-300)))
+            lx = np.clip(lx - lx[-1], -50.0, 50.0)
+        x0 = lx[:-1]
     r1 = minimize(fg, x0, jac=True, method="BFGS", options={"gtol": 1e-12, "maxiter": 200})
     r2 = minimize(
         top,

@@ -132,32 +132,61 @@ class ControllerDesign:
         design's computational delay (fractional delays exact, as the extra states
         ``T_*_prev``), inputs ``T_x, T_y, T_z``, outputs every state and pointing output of
         the design plant (the measured signals among them)."""
-        sp = self.sampled
-        Phi, G, _, _, names = sp.augmented()
-        C, D = self.plant.output_matrix(tuple(self.plant.sys.output_labels))
-        n, na = sp.n, Phi.shape[0]
-        Ca = np.hstack([C, np.zeros((C.shape[0], na - n))])
-        Da = D[:, 0:3] if not sp.has_delay else np.zeros((C.shape[0], 3))
-        if sp.has_delay:
-            # y_k = C x_k (+ D u applied now: the held u_{k-1} for a delayed loop)
-            Ca[:, n:] = D[:, 0:3]
-        return ct.ss(
-            Phi,
-            G,
-            Ca,
-            Da,
-            dt=sp.dt,
-            inputs=list(TORQUE),
-            states=list(names),
-            outputs=list(self.plant.sys.output_labels),
-            name=f"{self.spec.name}_plant",
+        return _loop_plant(self.plant, self.sampled, name=f"{self.spec.name}_plant")
+
+    def loop_plant_at(
+        self,
+        sc: Spacecraft,
+        *,
+        hinge_angles: dict[str, float] | None = None,
+        full: bool = False,
+    ) -> ct.StateSpace:
+        """:meth:`loop_plant` rebuilt at other hinge angles (rad; unnamed hinges keep the
+        design's) and/or with every mode of ``sc`` kept (``full=True``: the untruncated
+        linear model, for spillover). Same sampling, delay and hinge drives; the controller
+        is not redesigned."""
+        spec = self.spec
+        angles = dict(spec.plant.hinge_angles)
+        angles.update(hinge_angles or {})
+        lin, _ = linear_model(
+            sc,
+            reference=spec.plant.reference,
+            hinge_angles=angles,
+            truncation=None if full else spec.plant.truncation,
+            static_correction=False if full else spec.plant.static_correction,
+            name=spec.name,
         )
+        plant = design_plant(lin, hinge_drives=hinge_drives(spec.actuators))
+        sampled = sample(plant, dt=spec.sampling.dt, delay=spec.sampling.delay)
+        return _loop_plant(plant, sampled, name=f"{spec.name}_plant")
 
     def new_controller(self) -> DiscreteController:
         """A fresh controller object for one simulation run."""
         if isinstance(self.details, MpcDesign):
             return MpcController(self.details, name=self.spec.name)
         return LinearController(self.compensator, name=self.spec.name)
+
+
+def _loop_plant(plant: DesignPlant, sp: SampledPlant, *, name: str) -> ct.StateSpace:
+    Phi, G, _, _, names = sp.augmented()
+    C, D = plant.output_matrix(tuple(plant.sys.output_labels))
+    n, na = sp.n, Phi.shape[0]
+    Ca = np.hstack([C, np.zeros((C.shape[0], na - n))])
+    Da = D[:, 0:3] if not sp.has_delay else np.zeros((C.shape[0], 3))
+    if sp.has_delay:
+        # y_k = C x_k (+ D u applied now: the held u_{k-1} for a delayed loop)
+        Ca[:, n:] = D[:, 0:3]
+    return ct.ss(
+        Phi,
+        G,
+        Ca,
+        Da,
+        dt=sp.dt,
+        inputs=list(TORQUE),
+        states=list(names),
+        outputs=list(plant.sys.output_labels),
+        name=name,
+    )
 
 
 def design(spec: DesignSpec, sc: Spacecraft) -> ControllerDesign:

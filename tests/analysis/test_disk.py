@@ -187,3 +187,34 @@ def test_unstable_loop_reports_no_disk_margins():
     assert not a.stability.stable and a.input is None and a.output is None
     with pytest.raises(ValueError, match="unstable"):
         a.at(LoopPoint.INPUT)
+
+
+def test_mu_bound_with_a_decoupled_channel() -> None:
+    """The two-wing satellite at a hinge angle of 180 deg decouples the y loop (couplings
+    ~1e-17): the old Osborne start then drove its scaling to 0 and the SVD to NaN. The bound
+    must be finite and lie between the spectral radius and sigma_max (mu's bounds)."""
+    from acs.analysis.disk import mu_upper_bound
+
+    M = np.array(
+        [
+            [
+                1.21216418 + 0.425172799j,
+                -3.74765814e-17 - 1.15383793e-16j,
+                1.00026202e-03 + 1.92337534e-03j,
+            ],
+            [
+                3.09634724e-17 + 3.76864343e-17j,
+                0.86456376 + 1.24315632j,
+                9.24216807e-23 - 2.46287070e-19j,
+            ],
+            [
+                -3.64106880e-04 - 1.91358329e-03j,
+                -4.97595272e-19 + 5.68789092e-19j,
+                0.867764545 + 1.25995838j,
+            ],
+        ]
+    )
+    mu, x = mu_upper_bound(M)
+    assert np.all(np.isfinite(x))
+    rho = np.max(np.abs(np.linalg.eigvals(M)))
+    assert rho * (1 - 1e-12) <= mu <= np.linalg.norm(M, 2) * (1 + 1e-12)
