@@ -30,6 +30,7 @@ from acs.verify.controller import Controller
 from acs.verify.sensors import SensorSuite
 
 __all__ = [
+    "CheckSpec",
     "ControllerFamily",
     "DesignSpec",
     "EstimatorOptions",
@@ -242,6 +243,15 @@ class Requirement:
 
 
 @dataclass(frozen=True, kw_only=True)
+class CheckSpec:
+    """The ``[check]`` table: where the margin baseline lives and how far each quantity may
+    worsen (``tolerances[quantity] = (abs, rel)``; see :mod:`acs.review.baseline`)."""
+
+    baseline: Path | None = None
+    tolerances: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, kw_only=True)
 class DesignSpec:
     """A whole design file (see ``docs/design.md``).
 
@@ -264,6 +274,7 @@ class DesignSpec:
     controller: PdNotchSpec | LqgSpec | MpcSpec
     requirements: tuple[Requirement, ...] = ()
     scenarios: tuple[Path, ...] = ()
+    check: CheckSpec = field(default_factory=CheckSpec)
     source: Path | None = None
     _cache: dict[int, object] = field(default_factory=dict, compare=False, repr=False)
 

@@ -29,6 +29,7 @@ from acs.design.mpc import MpcSettings
 from acs.design.mpc_qp import QpFormulation, StateBounds
 from acs.design.placement import NotchPolicy
 from acs.design.spec import (
+    CheckSpec,
     ControllerFamily,
     Decoupling,
     DesignSpec,
@@ -71,6 +72,7 @@ _TOP = (
     "controller",
     "requirement",
     "verification",
+    "check",
 )
 _PLANT = (
     "reference",
@@ -169,6 +171,7 @@ def parse_design(
         reqs = tuple(
             parse_requirement(e, k, where) for k, e in enumerate(top.table_list("requirement"))
         )
+        check = _check(top.sub("check", ("baseline", "tolerances")), base_dir)
         return DesignSpec(
             name=name,
             description=top.string("description", default=""),
@@ -181,6 +184,7 @@ def parse_design(
             controller=controller,
             requirements=reqs,
             scenarios=scenarios,
+            check=check,
             source=source,
         )
     except DesignError as exc:
@@ -454,3 +458,46 @@ def _scenarios(t: DesignTable, base_dir: Path) -> tuple[Path, ...]:
     if not isinstance(v, list) or any(not isinstance(s, str) for s in v):
         raise t.error(f"{t.name('scenarios')} must be a list of file names, got {show(v)}")
     return tuple((Path(base_dir) / s).resolve() for s in v)
+
+
+#: Quantities a ``[check.tolerances]`` entry may name (acs.review.baseline's defaults).
+TOLERANCE_NAMES = (
+    "gain_margin_db",
+    "gain_reduction_margin_db",
+    "disk_gain_margin_db",
+    "phase_margin_deg",
+    "delay_margin_s",
+    "modulus_margin",
+    "disk_margin",
+    "attenuation_db",
+    "flexible_attenuation_db",
+    "settling_time_s",
+    "overshoot_percent",
+    "pointing_error_deg",
+    "torque_peak_Nm",
+    "torque_rms_Nm",
+    "momentum_peak_Nms",
+    "saturation_time_s",
+)
+
+
+def _check(t: DesignTable, base_dir: Path) -> CheckSpec:
+    """``[check]``: ``baseline`` (path, relative to the design file) and ``tolerances``
+    (quantity = abs number, or ``{ abs = .., rel = .. }``)."""
+    baseline = (Path(base_dir) / t.string("baseline")).resolve() if t.has("baseline") else None
+    tols: dict[str, tuple[float, float]] = {}
+    if t.has("tolerances"):
+        tt = t.table("tolerances")
+        tt.check_keys(TOLERANCE_NAMES)
+        for q in tt.data:
+            v = tt.data[q]
+            if isinstance(v, dict):
+                sub = tt.table(q)
+                sub.check_keys(("abs", "rel"))
+                tols[q] = (
+                    sub.number("abs", default=0.0, nonnegative=True),
+                    sub.number("rel", default=0.0, nonnegative=True),
+                )
+            else:
+                tols[q] = (tt.number(q, nonnegative=True), 0.0)
+    return CheckSpec(baseline=baseline, tolerances=tols)

@@ -29,6 +29,7 @@ REQUIREMENT_KEYS = (
     "signal",
     "window_s",
     "after_s",
+    "phase_margin_deg",
 )
 
 
@@ -65,11 +66,19 @@ def parse_requirement(entry: object, k: int, where: str) -> Requirement:
         if t.has("loops"):
             raise t.error(f"{qty.key} is a scenario requirement: it takes a scenario, not loops")
     params: dict[str, float | str] = {}
-    for key in ("frequency_dispersion", "band_deg", "window_s", "after_s"):
+    for key in ("frequency_dispersion", "band_deg", "window_s", "after_s", "phase_margin_deg"):
         if t.has(key):
             params[key] = t.number(key, nonnegative=True)
     if t.has("stabilisation"):
         params["stabilisation"] = t.string("stabilisation", choices=("gain", "gain_or_phase"))
+    if t.has("phase_margin_deg") and (
+        qty is not Quantity.FLEXIBLE_ATTENUATION_DB
+        or params.get("stabilisation") != "gain_or_phase"
+    ):
+        raise t.error(
+            "phase_margin_deg applies to flexible_attenuation_db with "
+            "stabilisation = 'gain_or_phase' only"
+        )
     if t.has("metric"):
         params["metric"] = t.string("metric", choices=("peak", "rms", "ape", "rpe", "final"))
     if t.has("signal"):

@@ -1,0 +1,70 @@
+"""Design reports: ``index.html`` (relative PNG images, opens with no server), ``report.pdf``
+and ``margins.json`` from a :class:`acs.review.DesignReview`. An edge module: it draws
+(matplotlib) and writes files; the numbers come from :mod:`acs.review`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+from acs.design.summary import design_summary, text_lines
+from acs.io.review_file import write_json
+from acs.report.figures import review_figures
+from acs.report.html import render_html
+from acs.report.pdf import write_pdf
+from acs.review.baseline import Comparison
+from acs.review.document import review_document
+from acs.review.review import DesignReview
+
+FIG_DIR = "fig"
+DPI = 110
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    html: Path
+    pdf: Path
+    json: Path
+    figures: tuple[Path, ...]
+
+
+def write_report(
+    review: DesignReview,
+    out_dir: Path,
+    *,
+    version: str,
+    inputs: dict[str, str],
+    comparison: Comparison | None = None,
+    baseline: str | None = None,
+) -> ReportFiles:
+    """Write the report of ``review`` into ``out_dir`` (created; files of a previous report
+    of the same name are replaced)."""
+    out_dir = Path(out_dir)
+    (out_dir / FIG_DIR).mkdir(parents=True, exist_ok=True)
+    figs = review_figures(review)
+    paths = []
+    for f in figs:
+        p = out_dir / FIG_DIR / f"{f.name}.png"
+        f.figure.savefig(p, dpi=DPI)
+        paths.append(p)
+    generated = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    page = render_html(
+        review,
+        [(f"{FIG_DIR}/{f.name}.png", f.title, f.caption) for f in figs],
+        version=version,
+        inputs=inputs,
+        controller_text=text_lines(design_summary(review.design)),
+        comparison=comparison,
+        baseline=baseline,
+        generated=generated,
+    )
+    html_path = out_dir / "index.html"
+    html_path.write_text(page, encoding="utf-8")
+    pdf_path = write_pdf(out_dir / "report.pdf", review, figs)
+    doc = review_document(review, version=version, inputs=inputs, comparison=comparison)
+    json_path = write_json(out_dir / "margins.json", doc)
+    return ReportFiles(html=html_path, pdf=pdf_path, json=json_path, figures=tuple(paths))
+
+
+__all__ = ["ReportFiles", "write_report"]

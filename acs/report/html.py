@@ -1,0 +1,352 @@
+"""The HTML page of a design report: one file, relative image links, no script, no server.
+
+Also the rows of the tables shared with the PDF and the terminal summary
+(:func:`requirement_rows`, :func:`margin_rows`).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Mapping, Sequence
+
+from acs.review.baseline import Comparison
+from acs.review.review import DesignReview
+
+HZ = 1.0 / (2.0 * math.pi)
+
+CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",Helvetica,Arial,sans-serif;margin:2em auto;
+max-width:1100px;color:#222;line-height:1.4;padding:0 1em}
+h1{margin-bottom:.2em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
+table{border-collapse:collapse;margin:.6em 0;font-size:.9em}
+th,td{border:1px solid #ccc;padding:.25em .55em;text-align:right}
+th{background:#f2f2f2}td.l,th.l{text-align:left}
+.pass{color:#0a6b0a;font-weight:600}.fail{color:#b00020;font-weight:700}
+.verdict{font-size:1.3em;padding:.3em .8em;display:inline-block;border-radius:4px}
+.verdict.pass{background:#e4f4e4}.verdict.fail{background:#fbe4e6}
+figure{margin:1.2em 0}figure img{max-width:100%;border:1px solid #ddd}
+figcaption{font-size:.9em;color:#555}code,pre{font-size:.85em}
+pre{background:#f7f7f7;padding:.6em;overflow-x:auto}.muted{color:#777}
+"""
+
+
+def fmt(v: float | None, digits: int = 4) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, float) and math.isinf(v):
+        return "∞" if v > 0 else "−∞"
+    if isinstance(v, float) and math.isnan(v):
+        return "–"
+    return f"{v:.{digits}g}"
+
+
+def _hz(omega: float | None) -> str:
+    return fmt(None if omega is None else omega * HZ)
+
+
+def _disk_gm(d) -> str:  # noqa: ANN001
+    return fmt(min(-d.gain_margin_db[0], d.gain_margin_db[1]))
+
+
+def requirement_rows(review: DesignReview) -> list[list[str]]:
+    """id, quantity, where, required, value, worst, verdict."""
+    rows = []
+    for r in review.requirements:
+        op = "≥" if r.sense == "min" else "≤"
+        where = r.context.removeprefix("scenario:")
+        rows.append(
+            [
+                r.id,
+                r.quantity,
+                where,
+                f"{op} {r.limit:g} {r.unit}".strip(),
+                fmt(r.value),
+                r.worst,
+                "PASS" if r.passed else "FAIL",
+            ]
+        )
+    for c in review.checks:
+        rows.append(
+            [c.id, "closed_loop_stable", c.plant, "stable", "", "", "PASS" if c.passed else "FAIL"]
+        )
+    return rows
+
+
+def margin_rows(review: DesignReview) -> list[list[str]]:
+    """Per loop point and channel: GM up/down, PM, delay margin, modulus, disk, |S| peak."""
+    rows = []
+    a = review.analysis
+    for pa in (a.input, a.output):
+        if pa is None:
+            continue
+        for c in pa.channels:
+            m = c.classical
+            rows.append(
+                [
+                    pa.at.value,
+                    c.channel,
+                    f"{fmt(m.gain_margin_db)} @ {_hz(m.gain_margin_omega)}",
+                    fmt(-m.gain_reduction_margin_db),
+                    f"{fmt(m.phase_margin_deg)} @ {_hz(m.phase_margin_omega)}",
+                    fmt(m.delay_margin),
+                    fmt(m.modulus_margin),
+                    fmt(c.disk.alpha),
+                    f"±{_disk_gm(c.disk)} / ±{fmt(c.disk.phase_margin_deg)}",
+                    str(len(m.gain_crossings)),
+                ]
+            )
+        d = pa.multiloop_disk
+        rows.append(
+            [
+                pa.at.value,
+                "multiloop",
+                "",
+                "",
+                "",
+                "",
+                fmt(1.0 / pa.sensitivity_peak),
+                fmt(d.alpha),
+                f"±{_disk_gm(d)} / ±{fmt(d.phase_margin_deg)}",
+                "",
+            ]
+        )
+    return rows
+
+
+MARGIN_HEAD = [
+    "point",
+    "loop",
+    "GM dB @ Hz",
+    "GM↓ dB",
+    "PM deg @ Hz",
+    "delay margin s",
+    "modulus",
+    "disk α",
+    "disk GM dB / PM deg",
+    "0 dB crossings",
+]
+REQ_HEAD = ["id", "quantity", "loops / scenario", "required", "value", "worst", "verdict"]
+
+
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]], *, left: int = 1) -> str:
+    def cell(tag: str, k: int, v: str) -> str:
+        cls = ' class="l"' if k < left else ""
+        if v in ("PASS", "FAIL"):
+            cls = f' class="{"pass" if v == "PASS" else "fail"}"'
+        return f"<{tag}{cls}>{html.escape(v)}</{tag}>"
+
+    h = "".join(cell("th", k, v) for k, v in enumerate(head))
+    body = "".join(
+        "<tr>" + "".join(cell("td", k, str(v)) for k, v in enumerate(r)) + "</tr>" for r in rows
+    )
+    return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def _crossings(review: DesignReview) -> str:
+    a = review.analysis
+    if a.input is None:
+        return ""
+    rows = []
+    for c in a.input.channels:
+        for g in c.classical.gain_crossings:
+            rows.append(
+                [
+                    c.channel,
+                    fmt(g.omega * HZ),
+                    fmt(g.phase_margin_deg),
+                    fmt(g.delay_margin),
+                    "rising" if g.rising else "falling",
+                ]
+            )
+        for p in c.classical.phase_crossings:
+            rows.append(
+                [c.channel, fmt(p.omega * HZ), f"GM {fmt(p.margin_db)} dB", "", "phase crossing"]
+            )
+    return _table(["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows)
+
+
+def _flexible(review: DesignReview) -> str:
+    parts = []
+    for disp, modes in review.flexible.items():
+        rows = []
+        for m in modes:
+            w = m.worst_case
+            rows.append(
+                [
+                    m.mode.name,
+                    fmt(m.mode.freq_hz),
+                    fmt(m.mode.zeta, 3),
+                    m.kind.value,
+                    fmt(m.attenuation_db),
+                    fmt(m.worst_phase_margin_deg),
+                    f"×{w.freq_scale:.3g}, ζ {w.zeta:.3g}, {w.channel}",
+                ]
+            )
+        parts.append(
+            f"<p>Each mode over a frequency dispersion of ±{100 * disp:g} % and its damping "
+            f"×0.5–1, loop-at-a-time at the plant input; the worst case is named.</p>"
+        )
+        parts.append(
+            _table(
+                ["mode", "Hz", "ζ", "stabilised", "attenuation dB", "worst PM deg", "worst case"],
+                rows,
+            )
+        )
+    return "".join(parts)
+
+
+def _flights(review: DesignReview) -> str:
+    rows = []
+    for f in review.flights:
+        if f.result is None:
+            rows.append([f.scenario, "FAILED: " + f.failure, "", "", "", "", "", ""])
+            continue
+        m = f.result.metrics
+        deg = 180.0 / math.pi
+        rows.append(
+            [
+                f.scenario,
+                "not settled"
+                if m.settling_time is None and m.settle_band
+                else fmt(m.settling_time),
+                fmt(None if m.overshoot is None else 100 * m.overshoot),
+                fmt(m.bus.ape * deg),
+                fmt(m.bus.rpe * deg),
+                fmt(max(m.torque_peak)),
+                fmt(m.wheel_momentum_peak),
+                fmt(m.torque_saturation_time + m.momentum_saturation_time),
+            ]
+        )
+    return _table(
+        [
+            "scenario",
+            "settling s",
+            "overshoot %",
+            "APE deg",
+            "RPE deg",
+            "torque peak N m",
+            "wheel H peak N m s",
+            "saturation s",
+        ],
+        rows,
+    )
+
+
+def _comparison(c: Comparison | None, baseline: str | None) -> str:
+    if c is None:
+        where = f" ({html.escape(baseline)})" if baseline else ""
+        return f"<p class='muted'>No baseline compared{where}.</p>"
+    rows = [
+        [ch.kind, ch.key, fmt(ch.old, 6), fmt(ch.new, 6), fmt(ch.tolerance, 3)] for ch in c.changes
+    ]
+    verdict = "PASS" if c.passed else "FAIL"
+    head = (
+        f"<p>Baseline {html.escape(baseline or '')}: {c.compared} quantities compared, "
+        f"<span class='{verdict.lower()}'>{len(c.regressions)} regressed</span>.</p>"
+    )
+    return head + (
+        _table(["change", "quantity", "baseline", "now", "tolerance"], rows, left=2) if rows else ""
+    )
+
+
+def render_html(
+    review: DesignReview,
+    figures: Sequence[tuple[str, str, str]],
+    *,
+    version: str,
+    inputs: Mapping[str, str],
+    controller_text: Sequence[str],
+    comparison: Comparison | None = None,
+    baseline: str | None = None,
+    generated: str = "",
+) -> str:
+    """The page. ``figures``: (relative image path, title, caption)."""
+    spec = review.spec
+    d = review.design
+    ok = review.passed
+    e = html.escape
+    verdict = "ALL REQUIREMENTS MET" if ok else "REQUIREMENTS NOT MET"
+    kept = ", ".join(
+        f"{t.appendage}: {len(t.kept)} of {len(t.kept) + len(t.dropped)} modes"
+        for t in d.truncation
+    )
+    stamp = " — " + e(generated) if generated else ""
+    out = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>acs report: {e(spec.name)}</title><style>{CSS}</style></head><body>",
+        f"<h1>{e(spec.name)}</h1><p>{e(spec.description)}</p>",
+        f"<p class='verdict {'pass' if ok else 'fail'}'>{verdict}</p>",
+        "<table>",
+        f"<tr><th class='l'>controller</th><td class='l'>{e(spec.family.value)}</td></tr>",
+        f"<tr><th class='l'>model</th><td class='l'>{e(str(spec.model_path.name))}</td></tr>",
+        f"<tr><th class='l'>sampling</th><td class='l'>{1 / d.dt:g} Hz, delay "
+        f"{1e3 * spec.sampling.delay:g} ms</td></tr>",
+        f"<tr><th class='l'>design plant</th><td class='l'>{d.plant.n} states ({kept})</td></tr>",
+        f"<tr><th class='l'>acs</th><td class='l'>{e(version)}{stamp}</td></tr>",
+        "</table>",
+        "<h2>Requirements</h2>",
+        _table(REQ_HEAD, requirement_rows(review), left=3),
+        "<ul>" + "".join(f"<li>{e(r.message)}</li>" for r in review.requirements) + "</ul>",
+        "<h2>Baseline</h2>",
+        _comparison(comparison, baseline),
+        "<h2>Stability</h2>",
+        "<ul>" + "".join(f"<li>{e(c.message)}</li>" for c in review.checks) + "</ul>",
+    ]
+    if review.analysis.stability.stable:
+        out += [
+            "<h2>Margins (design plant)</h2>",
+            "<p>Loop-at-a-time (the other loops closed), sampled and delayed as designed; "
+            "crossings refined by root finding. GM↓: tolerated gain reduction.</p>",
+            _table(MARGIN_HEAD, margin_rows(review), left=2),
+            "<h3>Every crossing at the plant input</h3>",
+            _crossings(review),
+            "<h2>Flexible modes</h2>",
+            _flexible(review),
+        ]
+    else:
+        out.append(f"<p class='fail'>{e(review.analysis.message)}</p>")
+    if review.full is not None:
+        s = review.full.summary()
+        out += [
+            "<h2>Full linear model (spillover)</h2>",
+            f"<p>{e(review.checks[-1].message)}.</p>",
+            _table(
+                ["quantity", "value"],
+                [[k, fmt(v)] for k, v in s.items() if k.startswith(("input.", "flexible."))],
+            )
+            if s
+            else "",
+        ]
+    if review.sweep is not None:
+        rows = [
+            [w.quantity, fmt(w.value), ", ".join(f"{math.degrees(x):.0f}°" for x in w.at)]
+            for w in review.sweep.worst
+        ]
+        out += [
+            f"<h2>Margins versus the {e(str(review.sweep_appendage))} hinge angle</h2>",
+            f"<p>{len(review.sweep.points)} angles; {len(review.sweep.unstable)} unstable.</p>",
+            _table(["quantity (worst case)", "value", "at"], rows),
+        ]
+    if review.flights:
+        out += ["<h2>Nonlinear flights</h2>", _flights(review)]
+    out.append("<h2>Figures</h2>")
+    for path, title, caption in figures:
+        out.append(
+            f"<figure><img src='{e(path)}' alt='{e(title)}'><figcaption><b>{e(title)}.</b> "
+            f"{e(caption)}</figcaption></figure>"
+        )
+    out += [
+        "<h2>Controller</h2>",
+        "<pre>" + e("\n".join(controller_text)) + "</pre>",
+        "<h2>Inputs</h2>",
+        _table(["file", "SHA-256"], [[k, v] for k, v in inputs.items()], left=2),
+        "<p class='muted'>Computed in "
+        + ", ".join(f"{k} {v:.1f} s" for k, v in review.timings.items())
+        + ".</p>",
+        "</body></html>",
+    ]
+    return "\n".join(out)
+
+
+__all__ = ["MARGIN_HEAD", "REQ_HEAD", "fmt", "margin_rows", "render_html", "requirement_rows"]

@@ -1,0 +1,321 @@
+"""Evaluate a design's requirements: loop requirements on a :class:`LoopAnalysis`, scenario
+requirements on the metrics of a nonlinear flight.
+
+Loop requirements (loop broken at the plant input, loop-at-a-time, the other loops closed;
+the requirement's value is the worst over its loops):
+
+============================  =============================================  =================
+quantity                      per channel ``T_x, T_y, T_z``                  loop ``mimo``
+============================  =============================================  =================
+``gain_margin_db``            classical, both directions: ``min(GM up,       multiloop disk
+                              |GM down|)`` (a conditionally stable loop      gain margin
+                              fails on the smaller one)
+``phase_margin_deg``          classical, ``min |PM|`` over all crossings     multiloop disk
+                                                                             phase margin
+``modulus_margin``            ``min |1 + l|``                                ``1/max sigma(S)``
+``delay_margin_s``            smallest destabilising delay                   (not defined)
+``disk_gain_margin_db``       loop-at-a-time disk (``sigma = 0``)            multiloop disk
+``flexible_attenuation_db``   every kept flexible mode, all input channels   (same)
+============================  =============================================  =================
+
+``flexible_attenuation_db`` assesses each lightly damped mode of the plant over
+``frequency_dispersion`` (default 0.2) and the damping range of
+:class:`acs.analysis.ModeUncertainty`: with ``stabilisation = "gain"`` (default) every mode
+must be gain-stabilised by ``min`` dB; with ``"gain_or_phase"`` a mode may instead be
+phase-stabilised with every local 0 dB crossing's ``|PM|`` >= ``phase_margin_deg``
+(default 30 deg); a phase-stabilised mode with no local crossing lies inside the bandwidth and
+is covered by the rigid-body margins (reported as such). The value is the smallest
+attenuation of the gain-stabilised modes.
+
+Scenario requirements read :class:`acs.verify.result.Metrics` of the named scenario's flight.
+An unstable closed loop fails every loop requirement (no margins are reported for it); a
+failed flight fails its scenario's requirements.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from acs.analysis.analyse import LoopAnalysis
+from acs.analysis.flexible import ModeStabilisation, Stabilisation
+from acs.analysis.results import Result
+from acs.design.spec import Quantity, Requirement
+from acs.errors import AcsInputError
+from acs.verify.result import SimulationResult
+
+DEG = math.pi / 180.0
+
+#: default frequency dispersion of a flexible requirement without ``frequency_dispersion``.
+DEFAULT_DISPERSION = 0.2
+#: default phase margin a phase-stabilised mode needs under ``"gain_or_phase"``.
+DEFAULT_FLEX_PHASE_MARGIN_DEG = 30.0
+
+UNITS = {
+    Quantity.GAIN_MARGIN_DB: "dB",
+    Quantity.PHASE_MARGIN_DEG: "deg",
+    Quantity.MODULUS_MARGIN: "",
+    Quantity.DELAY_MARGIN_S: "s",
+    Quantity.DISK_MARGIN_DB: "dB",
+    Quantity.FLEXIBLE_ATTENUATION_DB: "dB",
+    Quantity.SETTLING_TIME_S: "s",
+    Quantity.OVERSHOOT_PERCENT: "%",
+    Quantity.POINTING_ERROR_DEG: "deg",
+    Quantity.TORQUE_PEAK_NM: "N m",
+    Quantity.TORQUE_RMS_NM: "N m",
+    Quantity.MOMENTUM_PEAK_NMS: "N m s",
+    Quantity.SATURATION_TIME_S: "s",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ItemValue(Result):
+    """The value of a requirement on one item (a loop, a mode, the scenario)."""
+
+    item: str
+    value: float | None
+    passed: bool
+    note: str = ""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RequirementResult(Result):
+    """One requirement evaluated.
+
+    ``value`` is the deciding (worst) value, ``worst`` the item it comes from, ``items`` every
+    item's value; ``value`` is ``None`` when nothing could be evaluated (unstable loop, failed
+    flight), and ``passed`` is then false. ``message`` is the one-line verdict.
+    """
+
+    id: str
+    quantity: str
+    sense: str
+    limit: float
+    unit: str
+    context: str  #: "loop" or "scenario:<name>"
+    value: float | None
+    worst: str
+    passed: bool
+    message: str
+    items: tuple[ItemValue, ...]
+    description: str = ""
+
+
+def _ok(value: float, r: Requirement) -> bool:
+    if math.isnan(value):
+        return False
+    return value >= r.limit if r.sense == "min" else value <= r.limit
+
+
+def _fmt(v: float | None) -> str:
+    if v is None:
+        return "n/a"
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return f"{v:.4g}"
+
+
+def _verdict(r: Requirement, value: float | None, worst: str, passed: bool, why: str = "") -> str:
+    op = ">=" if r.sense == "min" else "<="
+    unit = UNITS[r.quantity]
+    where = f" ({worst})" if worst else ""
+    head = f"{r.id}: {r.quantity.key} = {_fmt(value)}{' ' + unit if unit else ''}{where}"
+    tail = f", required {op} {r.limit:g}"
+    return head + tail + (f"; {why}" if why else "")
+
+
+def _result(
+    r: Requirement, items: Sequence[ItemValue], *, context: str, why: str = ""
+) -> RequirementResult:
+    vals = [(i.value, i) for i in items if i.value is not None]
+    if not vals:
+        return RequirementResult(
+            id=r.id,
+            quantity=r.quantity.key,
+            sense=r.sense,
+            limit=r.limit,
+            unit=UNITS[r.quantity],
+            context=context,
+            value=None,
+            worst="",
+            passed=False,
+            message=_verdict(r, None, "", False, why or "not evaluated"),
+            items=tuple(items),
+            description=r.description,
+        )
+    pick = min if r.sense == "min" else max
+    value, worst = pick(vals, key=lambda p: p[0])
+    passed = all(i.passed for i in items)
+    if passed is False and worst.passed:  # an item failing on another criterion decides
+        worst = next(i for i in items if not i.passed)
+    return RequirementResult(
+        id=r.id,
+        quantity=r.quantity.key,
+        sense=r.sense,
+        limit=r.limit,
+        unit=UNITS[r.quantity],
+        context=context,
+        value=value,
+        worst=worst.item,
+        passed=passed,
+        message=_verdict(r, value, worst.item, passed, why or worst.note),
+        items=tuple(items),
+        description=r.description,
+    )
+
+
+def _channel_value(r: Requirement, analysis: LoopAnalysis, loop: str) -> float:
+    pa = analysis.input
+    assert pa is not None
+    q = r.quantity
+    if loop == "mimo":
+        d = pa.multiloop_disk
+        if q in (Quantity.GAIN_MARGIN_DB, Quantity.DISK_MARGIN_DB):
+            return min(-d.gain_margin_db[0], d.gain_margin_db[1])
+        if q is Quantity.PHASE_MARGIN_DEG:
+            return d.phase_margin_deg
+        if q is Quantity.MODULUS_MARGIN:
+            return 1.0 / pa.sensitivity_peak
+        raise AcsInputError(
+            f"requirement {r.id!r}: {q.key} has no multiloop form; name the loops T_x, T_y, T_z"
+        )
+    c = pa.channel(loop)
+    cl = c.classical
+    if q is Quantity.GAIN_MARGIN_DB:
+        return min(cl.gain_margin_db, -cl.gain_reduction_margin_db)
+    if q is Quantity.PHASE_MARGIN_DEG:
+        return abs(cl.phase_margin_deg)
+    if q is Quantity.MODULUS_MARGIN:
+        return cl.modulus_margin
+    if q is Quantity.DELAY_MARGIN_S:
+        return cl.delay_margin
+    if q is Quantity.DISK_MARGIN_DB:
+        return min(-c.disk.gain_margin_db[0], c.disk.gain_margin_db[1])
+    raise AssertionError(q)
+
+
+def dispersion_of(r: Requirement) -> float:
+    """The frequency dispersion a flexible requirement asks for."""
+    return float(r.params.get("frequency_dispersion", DEFAULT_DISPERSION))
+
+
+def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[ItemValue]:
+    rule = str(r.params.get("stabilisation", "gain"))
+    pm_min = float(r.params.get("phase_margin_deg", DEFAULT_FLEX_PHASE_MARGIN_DEG))
+    items = []
+    for m in modes:
+        label = f"{m.mode.name} {m.mode.freq_hz:.3g} Hz"
+        att = m.attenuation_db
+        if m.kind is Stabilisation.GAIN:
+            items.append(ItemValue(item=label, value=att, passed=_ok(att, r), note="gain"))
+        elif rule == "gain":
+            items.append(
+                ItemValue(
+                    item=label,
+                    value=att,
+                    passed=False,
+                    note=f"not gain-stabilised: peak {m.worst_peak_db:+.3g} dB "
+                    f"(worst case x{m.worst_case.freq_scale:.3g}, {m.worst_case.channel})",
+                )
+            )
+        else:
+            pm = m.worst_phase_margin_deg
+            if pm is None:
+                note = "phase-stabilised inside the bandwidth (rigid-body margins apply)"
+                items.append(ItemValue(item=label, value=None, passed=True, note=note))
+            else:
+                ok = pm >= pm_min
+                note = f"phase-stabilised, PM {pm:.3g} deg (>= {pm_min:g} required)"
+                items.append(ItemValue(item=label, value=None, passed=ok, note=note))
+    return items
+
+
+def evaluate_loop_requirement(
+    r: Requirement,
+    analysis: LoopAnalysis,
+    flexible: Mapping[float, Sequence[ModeStabilisation]] | None = None,
+) -> RequirementResult:
+    """Evaluate a loop requirement (module docstring). ``flexible`` maps a frequency
+    dispersion to the per-mode assessment at that dispersion (default: ``analysis.flexible``
+    whatever its dispersion)."""
+    if r.quantity.context != "loop":
+        raise AcsInputError(f"requirement {r.id!r}: {r.quantity.key} is not a loop requirement")
+    if not analysis.stability.stable:
+        return _result(r, [], context="loop", why=analysis.message or "closed loop unstable")
+    if r.quantity is Quantity.FLEXIBLE_ATTENUATION_DB:
+        d = dispersion_of(r)
+        modes = (flexible or {}).get(d, analysis.flexible)
+        if modes is None:
+            raise AcsInputError(f"requirement {r.id!r}: no flexible-mode assessment")
+        if not modes:
+            item = ItemValue(item="no flexible mode", value=math.inf, passed=True)
+            return _result(r, [item], context="loop")
+        return _result(r, _flexible_items(r, modes), context="loop")
+    items = []
+    for loop in r.loops:
+        v = _channel_value(r, analysis, loop)
+        items.append(ItemValue(item=loop, value=v, passed=_ok(v, r)))
+    return _result(r, items, context="loop")
+
+
+def scenario_value(r: Requirement, res: SimulationResult) -> float:
+    """The value of a scenario requirement in a flight's metrics."""
+    m = res.metrics
+    q = r.quantity
+    if q is Quantity.SETTLING_TIME_S:
+        return math.inf if m.settling_time is None else m.settling_time
+    if q is Quantity.OVERSHOOT_PERCENT:
+        return 100.0 * (m.overshoot or 0.0)
+    if q is Quantity.TORQUE_PEAK_NM:
+        return max(m.torque_peak)
+    if q is Quantity.TORQUE_RMS_NM:
+        return max(m.torque_rms)
+    if q is Quantity.MOMENTUM_PEAK_NMS:
+        if m.wheel_momentum_peak is None:
+            raise AcsInputError(f"requirement {r.id!r}: {q.key} needs reaction wheels")
+        return m.wheel_momentum_peak
+    if q is Quantity.SATURATION_TIME_S:
+        return m.torque_saturation_time + m.momentum_saturation_time
+    if q is Quantity.POINTING_ERROR_DEG:
+        signal = str(r.params.get("signal", "bus"))
+        if signal == "bus":
+            stats = m.bus
+        elif signal in m.nodes:
+            stats = m.nodes[signal]
+        else:
+            raise AcsInputError(
+                f"requirement {r.id!r}: unknown pointing signal {signal!r}; "
+                f"have bus, {', '.join(m.nodes) or '(no nodes)'}"
+            )
+        metric = str(r.params.get("metric", "peak"))
+        if metric == "final":  # the error norm at the last sample
+            prefix = "theta_" if signal == "bus" else f"{signal}_"
+            return float(np.linalg.norm(res.columns(prefix)[-1, :3])) / DEG
+        return float(getattr(stats, metric)) / DEG
+    raise AssertionError(q)
+
+
+def evaluate_scenario_requirement(
+    r: Requirement, flight: SimulationResult | None, failure: str = ""
+) -> RequirementResult:
+    """Evaluate a scenario requirement on its flight (``None``: the flight failed)."""
+    context = f"scenario:{r.scenario}"
+    if flight is None:
+        return _result(r, [], context=context, why=f"flight failed: {failure}")
+    v = scenario_value(r, flight)
+    return _result(r, [ItemValue(item=str(r.scenario), value=v, passed=_ok(v, r))], context=context)
+
+
+__all__ = [
+    "DEFAULT_DISPERSION",
+    "DEFAULT_FLEX_PHASE_MARGIN_DEG",
+    "ItemValue",
+    "RequirementResult",
+    "dispersion_of",
+    "evaluate_loop_requirement",
+    "evaluate_scenario_requirement",
+    "scenario_value",
+]

@@ -1,0 +1,362 @@
+"""One call from a design to everything a design review asks for.
+
+:func:`review_design` designs the controller of a :class:`~acs.design.spec.DesignSpec`, then
+
+1. analyses the loop on the **design plant** (the truncated linear model the controller was
+   designed on, sampled and delayed as designed; loop broken at the plant input and output,
+   :func:`acs.analysis.analyse_loop`) with the flexible-mode assessment at every frequency
+   dispersion the requirements name;
+2. analyses the same controller on the **full linear model** (every mode of every
+   appendage kept): the spillover check — its closed loop must be stable;
+3. sweeps the margins over the angle of the first hinged appendage (the array turns once
+   per orbit), controller fixed;
+4. compares the linear and the nonlinear response to a small attitude step (ideal torque,
+   perfect sensors, the design's rate and delay);
+5. flies every verification scenario of the design on the full nonlinear model, with the
+   design's hardware;
+6. evaluates every requirement (:mod:`acs.review.requirements`).
+
+Pure computation: scenarios come in as objects (the CLI reads them), nothing is written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from acs.analysis import (
+    AnalysisSettings,
+    Feedback,
+    FeedbackLoop,
+    LoopAnalysis,
+    LoopPoint,
+    ModeStabilisation,
+    ModeUncertainty,
+    StepComparison,
+    SweepResult,
+    analyse_loop,
+    flexible_modes,
+    margin_sweep,
+    time_response,
+)
+from acs.analysis.results import Result
+from acs.design.design import ControllerDesign, design
+from acs.design.spec import DesignSpec, Quantity
+from acs.errors import AcsInputError
+from acs.model.attitude import IDENTITY, from_rotvec
+from acs.model.spec import Spacecraft
+from acs.review.requirements import (
+    DEFAULT_DISPERSION,
+    RequirementResult,
+    dispersion_of,
+    evaluate_loop_requirement,
+    evaluate_scenario_requirement,
+)
+from acs.verify.reference import HoldReference
+from acs.verify.result import SimulationResult
+from acs.verify.scenario import InitialConditions, Scenario
+from acs.verify.simulator import SimulationFailure, simulate_closed_loop
+
+Progress = Callable[[str, float], None]
+
+THETA = ("theta_x", "theta_y", "theta_z")
+STEP_AXIS = np.array([1.0, 0.5, -0.3]) / np.linalg.norm([1.0, 0.5, -0.3])
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReviewSettings:
+    """What :func:`review_design` computes.
+
+    Attributes
+    ----------
+    full_model : analyse the controller on the untruncated linear model too.
+    hinge_sweep_deg : hinge angles of the sweep (deg; empty: no sweep).
+    step_deg : amplitude of the linear/nonlinear step comparison (0: none).
+    step_duration_s : its length.
+    fly : fly the design's verification scenarios.
+    """
+
+    full_model: bool = True
+    hinge_sweep_deg: tuple[float, ...] = tuple(float(a) for a in range(-180, 180, 30))
+    step_deg: float = 0.1
+    step_duration_s: float = 60.0
+    fly: bool = True
+
+
+@dataclass(frozen=True, kw_only=True)
+class Flight:
+    """One verification scenario flown (``result`` is None when the simulation failed)."""
+
+    scenario: str
+    result: SimulationResult | None
+    failure: str = ""
+    wall_s: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class StabilityCheck(Result):
+    """A built-in check: the closed loop on one plant is stable."""
+
+    id: str
+    plant: str
+    passed: bool
+    message: str
+
+
+@dataclass(frozen=True, kw_only=True)
+class DesignReview:
+    """Everything :func:`review_design` found (see the module docstring)."""
+
+    spec: DesignSpec
+    design: ControllerDesign
+    loop: FeedbackLoop
+    analysis: LoopAnalysis
+    flexible: Mapping[float, tuple[ModeStabilisation, ...]]
+    full: LoopAnalysis | None
+    sweep: SweepResult | None
+    sweep_appendage: str | None
+    step: StepComparison | None
+    flights: tuple[Flight, ...]
+    requirements: tuple[RequirementResult, ...]
+    checks: tuple[StabilityCheck, ...]
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.requirements) and all(c.passed for c in self.checks)
+
+    def flight(self, scenario: str) -> Flight:
+        for f in self.flights:
+            if f.scenario == scenario:
+                return f
+        raise KeyError(scenario)
+
+    def margins(self) -> dict[str, float]:
+        """Flat margins of the design-plant loop, every one "larger is better": per loop point
+        and channel (``input.T_x.phase_margin_deg``...), multiloop (``input.mimo.disk_margin``)
+        and per flexible mode (``flexible.antenna_q1.attenuation_db``, at the default
+        dispersion). Empty for an unstable loop."""
+        a = self.analysis
+        out: dict[str, float] = {}
+        for pa in (a.input, a.output):
+            if pa is None:
+                continue
+            p = pa.at.value
+            for c in pa.channels:
+                cl = c.classical
+                k = f"{p}.{c.channel}"
+                out[f"{k}.gain_margin_db"] = cl.gain_margin_db
+                out[f"{k}.gain_reduction_margin_db"] = -cl.gain_reduction_margin_db
+                out[f"{k}.phase_margin_deg"] = abs(cl.phase_margin_deg)
+                out[f"{k}.delay_margin_s"] = cl.delay_margin
+                out[f"{k}.modulus_margin"] = cl.modulus_margin
+                out[f"{k}.disk_margin"] = c.disk.alpha
+            out[f"{p}.mimo.disk_margin"] = pa.multiloop_disk.alpha
+            out[f"{p}.mimo.modulus_margin"] = 1.0 / pa.sensitivity_peak
+        modes = self.flexible.get(DEFAULT_DISPERSION) or next(iter(self.flexible.values()), ())
+        for m in modes:
+            if m.kind.value == "gain":
+                out[f"flexible.{m.mode.name}.attenuation_db"] = m.attenuation_db
+            elif m.worst_phase_margin_deg is not None:
+                out[f"flexible.{m.mode.name}.phase_margin_deg"] = m.worst_phase_margin_deg
+        return out
+
+
+def _loop(d: ControllerDesign, plant) -> FeedbackLoop:  # noqa: ANN001
+    return FeedbackLoop(plant, d.feedback_compensator, feedback=Feedback.POSITIVE, name=d.spec.name)
+
+
+def _dispersions(spec: DesignSpec) -> list[float]:
+    ds = [
+        dispersion_of(r)
+        for r in spec.requirements
+        if r.quantity is Quantity.FLEXIBLE_ATTENUATION_DB
+    ]
+    out = [DEFAULT_DISPERSION] + [d for d in ds if d != DEFAULT_DISPERSION]
+    return list(dict.fromkeys(out))
+
+
+def _stability(id_: str, plant: str, a: LoopAnalysis) -> StabilityCheck:
+    s = a.stability
+    if s.stable:
+        msg = f"closed loop on the {plant} stable (largest |z| {np.max(np.abs(s.poles)):.6f})"
+    else:
+        msg = a.message or f"closed loop on the {plant} unstable"
+    return StabilityCheck(id=id_, plant=plant, passed=s.stable, message=msg)
+
+
+def _step(
+    d: ControllerDesign,
+    sc: Spacecraft,
+    loop: FeedbackLoop,
+    plant_states: list[str],
+    s: ReviewSettings,
+) -> StepComparison:
+    """Linear (design plant) vs nonlinear (all modes) response to a small attitude step."""
+    step = math.radians(s.step_deg) * STEP_AXIS
+    cl = loop.closed_loop()
+    A, C = np.asarray(cl.A), np.asarray(cl.C)
+    x = np.zeros(A.shape[0])
+    for i, name in enumerate(THETA):
+        x[plant_states.index(name)] = -step[i]  # a reference step = an initial error
+    n = int(round(s.step_duration_s / d.dt))
+    sensors = list(loop.sensors)
+    rows = [sensors.index(t) for t in THETA]
+    y = np.zeros((n + 1, 3))
+    for k in range(n + 1):
+        y[k] = (C @ x)[rows]
+        x = A @ x
+    t = np.arange(n + 1) * d.dt
+    deg = 180.0 / math.pi
+    linear = time_response(t, y * deg, names=THETA, label="linear, design plant")
+    scn = Scenario(
+        name="step",
+        duration=n * d.dt,
+        reference=HoldReference(q=from_rotvec(step)),
+        initial=InitialConditions(quaternion=IDENTITY.copy()),
+    )
+    res = simulate_closed_loop(sc, scn, d.spec.build_controller(sc), delay=d.spec.delay)
+    yn = np.column_stack([res.column(k) for k in THETA]) * deg
+    m = min(len(t), len(res.t))
+    nonlinear = time_response(res.t[:m], yn[:m], names=THETA, label="nonlinear, all modes")
+    return StepComparison(
+        title=f"{d.spec.name}: {s.step_deg:g} deg attitude step (deg), ideal torque",
+        responses=(linear, nonlinear),
+    )
+
+
+def review_design(
+    spec: DesignSpec,
+    sc: Spacecraft,
+    scenarios: Sequence[Scenario] = (),
+    *,
+    settings: ReviewSettings | None = None,
+    progress: Progress | None = None,
+) -> DesignReview:
+    """Review ``spec`` on ``sc`` (module docstring). ``scenarios`` are the design's
+    verification scenarios, already read; ``progress(stage, fraction)`` is called as the
+    stages complete."""
+    s = settings or ReviewSettings()
+    say = progress or (lambda stage, fraction: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+
+    def mark(stage: str, fraction: float) -> None:
+        timings[stage] = time.perf_counter() - t0 - sum(timings.values())
+        say(stage, fraction)
+
+    say("design", 0.0)
+    d = design(spec, sc)
+    mark("design", 0.1)
+    plant = d.loop_plant()
+    loop = _loop(d, plant)
+    disp = _dispersions(spec)
+    a = analyse_loop(
+        loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=disp[0]))
+    )
+    flexible: dict[float, tuple[ModeStabilisation, ...]] = {}
+    if a.stability.stable and a.flexible is not None:
+        flexible[disp[0]] = a.flexible
+        for x in disp[1:]:
+            flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
+    mark("analysis", 0.3)
+    checks = [_stability("stable-design-plant", "design plant", a)]
+    full = None
+    if s.full_model:
+        full = analyse_loop(_loop(d, d.loop_plant_at(sc, full=True)))
+        checks.append(_stability("stable-full-model", "full linear model", full))
+    mark("full model", 0.45)
+    sweep, app = None, None
+    hinged = [ap.name for ap in sc.appendages if ap.hinged]
+    if s.hinge_sweep_deg and hinged and a.stability.stable:
+        app = hinged[0]
+
+        def build(angle: float) -> FeedbackLoop:
+            return _loop(d, d.loop_plant_at(sc, hinge_angles={app: angle}))
+
+        sweep = margin_sweep(
+            build,
+            np.radians(s.hinge_sweep_deg),
+            parameters=(f"{app}_angle_rad",),
+            settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+        )
+    mark("hinge sweep", 0.6)
+    step = (
+        _step(d, sc, loop, list(plant.state_labels), s)
+        if s.step_deg > 0 and a.stability.stable
+        else None
+    )
+    mark("step", 0.65)
+    flights = []
+    if s.fly:
+        for k, scn in enumerate(scenarios):
+            scn = dataclasses.replace(scn, controller=None)
+            tf = time.perf_counter()
+            try:
+                res = simulate_closed_loop(
+                    sc,
+                    scn,
+                    spec.build_controller(sc),
+                    actuators=spec.actuators or scn.actuators,
+                    sensors=spec.sensors or scn.sensors,
+                    delay=spec.delay if scn.delay is None else scn.delay,
+                    progress=lambda f, k=k: say(
+                        f"fly {scenarios[k].name}", 0.65 + 0.3 * (k + f) / len(scenarios)
+                    ),
+                )
+                flights.append(
+                    Flight(scenario=scn.name, result=res, wall_s=time.perf_counter() - tf)
+                )
+            except SimulationFailure as exc:
+                flights.append(
+                    Flight(
+                        scenario=scn.name,
+                        result=None,
+                        failure=str(exc),
+                        wall_s=time.perf_counter() - tf,
+                    )
+                )
+    mark("flights", 0.95)
+    flown = {f.scenario: f for f in flights}
+    results = []
+    for r in spec.requirements:
+        if r.quantity.context == "loop":
+            results.append(evaluate_loop_requirement(r, a, flexible))
+        elif r.scenario in flown:
+            f = flown[r.scenario]
+            results.append(evaluate_scenario_requirement(r, f.result, f.failure))
+        elif s.fly:
+            raise AcsInputError(
+                f"requirement {r.id!r}: scenario {r.scenario!r} was not flown; flown: "
+                f"{', '.join(flown) or '(none)'}"
+            )
+    mark("requirements", 1.0)
+    return DesignReview(
+        spec=spec,
+        design=d,
+        loop=loop,
+        analysis=a,
+        flexible=flexible,
+        full=full,
+        sweep=sweep,
+        sweep_appendage=app,
+        step=step,
+        flights=tuple(flights),
+        requirements=tuple(results),
+        checks=tuple(checks),
+        timings=timings,
+    )
+
+
+__all__ = [
+    "DesignReview",
+    "Flight",
+    "ReviewSettings",
+    "StabilityCheck",
+    "review_design",
+]
