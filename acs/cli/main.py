@@ -16,7 +16,16 @@ from acs import __version__
 from acs.errors import AcsInputError
 
 #: Sub-command modules, in the order ``acs --help`` lists them.
-COMMANDS = ("modes", "linearise", "simulate", "import_nastran", "design", "verify")
+COMMANDS = (
+    "modes",
+    "linearise",
+    "simulate",
+    "import_nastran",
+    "design",
+    "verify",
+    "report",
+    "check",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -210,7 +210,9 @@ def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[
         label = f"{m.mode.name} {m.mode.freq_hz:.3g} Hz"
         att = m.attenuation_db
         if m.kind is Stabilisation.GAIN:
-            items.append(ItemValue(item=label, value=att, passed=_ok(att, r), note="gain"))
+            items.append(
+                ItemValue(item=label, value=att, passed=_ok(att, r), note="gain-stabilised")
+            )
         elif rule == "gain":
             items.append(
                 ItemValue(

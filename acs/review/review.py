@@ -7,9 +7,10 @@
    :func:`acs.analysis.analyse_loop`) with the flexible-mode assessment at every frequency
    dispersion the requirements name;
 2. analyses the same controller on the **full linear model** (every mode of every
-   appendage kept): the spillover check — its closed loop must be stable;
-3. sweeps the margins over the angle of the first hinged appendage (the array turns once
-   per orbit), controller fixed;
+   appendage kept; loop broken at the plant input): the spillover check — its closed loop
+   must be stable;
+3. sweeps the margins at the plant input over the angle of the first hinged appendage
+   (the array turns once per orbit; every 45 deg by default), controller fixed;
 4. compares the linear and the nonlinear response to a small attitude step (ideal torque,
    perfect sensors, the design's rate and delay);
 5. flies every verification scenario of the design on the full nonlinear model, with the
@@ -82,7 +83,7 @@ class ReviewSettings:
     """
 
     full_model: bool = True
-    hinge_sweep_deg: tuple[float, ...] = tuple(float(a) for a in range(-180, 180, 30))
+    hinge_sweep_deg: tuple[float, ...] = tuple(float(a) for a in range(-180, 180, 45))
     step_deg: float = 0.1
     step_duration_s: float = 60.0
     fly: bool = True
@@ -252,6 +253,8 @@ def review_design(
 
     say("design", 0.0)
     d = design(spec, sc)
+    spec._cache.clear()  # the flights' controllers reuse this design (DesignSpec.build_controller)
+    spec._cache[id(sc)] = (sc, d)
     mark("design", 0.1)
     plant = d.loop_plant()
     loop = _loop(d, plant)
@@ -268,7 +271,10 @@ def review_design(
     checks = [_stability("stable-design-plant", "design plant", a)]
     full = None
     if s.full_model:
-        full = analyse_loop(_loop(d, d.loop_plant_at(sc, full=True)))
+        full = analyse_loop(
+            _loop(d, d.loop_plant_at(sc, full=True)),
+            settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
+        )
         checks.append(_stability("stable-full-model", "full linear model", full))
     mark("full model", 0.45)
     sweep, app = None, None

@@ -1,0 +1,133 @@
+"""``acs report DESIGN... [--out DIR] [--no-fly] [--json]``: the design-review report.
+
+For each design file: designs the controller, analyses the loop on the design plant and on
+the full linear model, sweeps the hinge angle, flies the design's scenarios on the nonlinear
+model and evaluates every requirement (:mod:`acs.review`); writes ``index.html`` (relative
+images in ``fig/``), ``report.pdf`` and ``margins.json`` to ``reports/<design>/`` (or
+``--out``; ``--out DIR`` with several designs writes ``DIR/<design>/``) and prints a summary
+table. If the design has a baseline (``acs check``), the report shows the comparison.
+Exit status: 0 written and every requirement met, 1 a requirement or check failed, 2 bad
+input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+NAME = "report"
+HELP = "design-review report of design files: HTML, PDF and margins.json"
+
+#: What a report folder may already hold (a previous report, acs design's output).
+GENERATED = {"index.html", "report.pdf", "margins.json", "fig", "design.json", "compensator.npz"}
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("designs", type=Path, nargs="+", metavar="DESIGN", help="design file(s)")
+    p.add_argument(
+        "--out", type=Path, metavar="DIR", help="output folder (default: reports/<design>/)"
+    )
+    p.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
+    p.add_argument("--no-fly", action="store_true", help="skip the nonlinear flights")
+    p.add_argument("--json", action="store_true", help="print the summaries as JSON")
+    p.add_argument(
+        "--progress",
+        choices=("auto", "always", "never"),
+        default="auto",
+        help="progress bar on stderr (auto: on a terminal)",
+    )
+
+
+def _out_dir(args: argparse.Namespace, name: str) -> Path:
+    from acs.errors import AcsInputError
+
+    if args.out is None:
+        return Path("reports") / name
+    out = args.out / name if len(args.designs) > 1 else args.out
+    if out.exists() and not args.force:
+        if not out.is_dir():
+            raise AcsInputError("--out exists and is not a folder", where=str(out))
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in GENERATED)
+        if foreign:
+            raise AcsInputError(
+                f"--out folder holds files acs did not write ({', '.join(foreign[:3])}); "
+                "choose another folder or pass --force",
+                where=str(out),
+            )
+    return out
+
+
+def summary_table(rows: list[list[str]], head: list[str]) -> str:
+    widths = [max(len(str(r[k])) for r in [head, *rows]) for k in range(len(head))]
+    line = "  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(out)
+
+
+def progress_for(name: str, mode: str):  # noqa: ANN201
+    from acs.cli.verify import ProgressBar
+
+    bar = ProgressBar(name, mode=mode, after=0.0 if mode == "always" else 1.0)
+
+    def say(stage: str, fraction: float) -> None:
+        bar.label = f"{name}: {stage:<22.22}"
+        bar(min(max(fraction, 0.0), 1.0))
+
+    return say
+
+
+def run(args: argparse.Namespace) -> int:
+    from acs import __version__
+    from acs.cli.reviewing import compare_baseline, load_spec, review_file
+    from acs.io.review_file import baseline_path
+    from acs.report import write_report
+    from acs.report.html import REQ_HEAD, requirement_rows
+
+    # Bad input first, before minutes of computation: every design must load.
+    specs = [load_spec(p, need_requirements=True) for p in args.designs]
+    outs = [_out_dir(args, s.name) for s in specs]
+    failed = False
+    summaries = []
+    for path, out in zip(args.designs, outs, strict=True):
+        t0 = time.perf_counter()
+        spec, review, inputs = review_file(
+            path, fly=not args.no_fly, progress=progress_for(path.stem, args.progress)
+        )
+        bpath = baseline_path(spec)
+        comparison, _ = compare_baseline(spec, review, bpath)
+        files = write_report(
+            review,
+            out,
+            version=__version__,
+            inputs=inputs,
+            comparison=comparison,
+            baseline=str(bpath) if comparison is not None else None,
+        )
+        elapsed = time.perf_counter() - t0
+        ok = review.passed and (comparison is None or comparison.passed)
+        failed |= not ok
+        summaries.append(
+            {
+                "design": spec.name,
+                "passed": ok,
+                "elapsed_s": elapsed,
+                "files": [str(files.html), str(files.pdf), str(files.json)],
+                "requirements": [r.as_dict() for r in review.requirements],
+            }
+        )
+        if not args.json:
+            print(f"{spec.name}: {'PASS' if ok else 'FAIL'} ({elapsed:.1f} s)")
+            print(summary_table(requirement_rows(review), REQ_HEAD))
+            if comparison is not None:
+                print(f"baseline {bpath}: {len(comparison.regressions)} regressed")
+                for c in comparison.regressions:
+                    print(f"  {c.message}")
+            print(f"wrote {files.html}, {files.pdf}, {files.json}\n")
+    if args.json:
+        text = json.dumps(summaries if len(summaries) > 1 else summaries[0], indent=2, default=str)
+        sys.stdout.write(text + "\n")
+    return 1 if failed else 0

@@ -1,0 +1,186 @@
+"""Shared by ``acs report``, ``acs check`` and the pytest plugin: read a design file and its
+inputs, review it, compare it against its baseline, and turn the outcome into check items
+(one per requirement, per built-in stability check, and the baseline) with one message each.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from acs import __version__
+from acs.design.spec import DesignSpec
+from acs.errors import AcsInputError
+from acs.review.baseline import BaselineValues, Comparison, Tolerance, compare, review_values
+from acs.review.review import DesignReview, ReviewSettings, review_design
+
+
+@dataclass(frozen=True)
+class CheckItem:
+    """One pass/fail item of a design (a requirement, a stability check, the baseline)."""
+
+    name: str
+    passed: bool
+    message: str
+    skipped: bool = False
+
+
+@dataclass(frozen=True)
+class DesignCheck:
+    spec: DesignSpec
+    review: DesignReview
+    comparison: Comparison | None
+    baseline: Path
+    baseline_values: BaselineValues | None
+    items: tuple[CheckItem, ...]
+    inputs: dict[str, str]
+
+    @property
+    def passed(self) -> bool:
+        return all(i.passed for i in self.items if not i.skipped)
+
+
+def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
+    from acs.io.design_file import load_design
+
+    spec = load_design(Path(path))
+    if need_requirements and not spec.requirements:
+        raise AcsInputError(
+            "the design has no [[requirement]] tables: nothing to check", where=str(path)
+        )
+    return spec
+
+
+def review_file(
+    path: Path,
+    *,
+    fly: bool = True,
+    progress: Callable[[str, float], None] | None = None,
+    need_requirements: bool = True,
+) -> tuple[DesignSpec, DesignReview, dict[str, str]]:
+    """Load the design file, its model and scenarios; review it; hash its inputs."""
+    from acs.io.model_file import load_model
+    from acs.io.review_file import input_hashes
+    from acs.io.scenario_file import load_scenario
+
+    spec = load_spec(path, need_requirements=need_requirements)
+    sc = load_model(spec.model_path)
+    scenarios = [load_scenario(p, orbit=sc.orbit) for p in spec.scenario_paths] if fly else []
+    review = review_design(spec, sc, scenarios, settings=ReviewSettings(fly=fly), progress=progress)
+    return spec, review, input_hashes(spec)
+
+
+def tolerances(spec: DesignSpec) -> dict[str, Tolerance]:
+    return {q: Tolerance(abs=a, rel=r) for q, (a, r) in spec.check.tolerances.items()}
+
+
+def compare_baseline(
+    spec: DesignSpec, review: DesignReview, baseline: Path
+) -> tuple[Comparison | None, BaselineValues | None]:
+    """Compare against ``baseline`` if the file exists (``None`` otherwise)."""
+    from acs.io.review_file import read_baseline
+
+    if not baseline.exists():
+        return None, None
+    old = read_baseline(baseline, design=spec.name)
+    new = review_values(review)
+    c = compare(
+        spec.name,
+        old.values,
+        new.values,
+        senses={**old.senses, **new.senses},
+        quantities={**old.quantities, **new.quantities},
+        tolerances=tolerances(spec),
+        unstable=not review.analysis.stability.stable,
+    )
+    return c, old
+
+
+def items_of(
+    review: DesignReview, comparison: Comparison | None, baseline: Path
+) -> tuple[CheckItem, ...]:
+    items = [CheckItem(r.id, r.passed, r.message) for r in review.requirements]
+    evaluated = {r.id for r in review.requirements}
+    for r in review.spec.requirements:
+        if r.id not in evaluated:
+            items.append(
+                CheckItem(r.id, True, f"{r.id}: skipped (scenario {r.scenario!r} not flown)", True)
+            )
+    items += [CheckItem(c.id, c.passed, c.message) for c in review.checks]
+    if comparison is None:
+        items.append(
+            CheckItem(
+                "baseline",
+                True,
+                f"no baseline {baseline} (acs check --update-baseline creates it)",
+                skipped=True,
+            )
+        )
+    else:
+        reg = comparison.regressions
+        msg = (
+            f"baseline {baseline}: {comparison.compared} quantities within tolerance"
+            if not reg
+            else "; ".join(c.message for c in reg)
+        )
+        items.append(CheckItem("baseline", not reg, msg))
+    return tuple(items)
+
+
+def check_file(
+    path: Path,
+    *,
+    baseline: Path | None = None,
+    fly: bool = True,
+    progress: Callable[[str, float], None] | None = None,
+) -> DesignCheck:
+    """Review the design file and compare it against its baseline."""
+    from acs.io.review_file import baseline_path
+
+    spec, review, inputs = review_file(path, fly=fly, progress=progress)
+    bpath = Path(baseline) if baseline is not None else baseline_path(spec)
+    if baseline is not None and not bpath.exists():
+        raise AcsInputError("baseline file not found", where=str(bpath))
+    comparison, old = compare_baseline(spec, review, bpath)
+    return DesignCheck(
+        spec=spec,
+        review=review,
+        comparison=comparison,
+        baseline=bpath,
+        baseline_values=old,
+        items=items_of(review, comparison, bpath),
+        inputs=inputs,
+    )
+
+
+def update_baseline(check: DesignCheck) -> Path:
+    """Write the baseline of ``check`` (the only writer of baseline files)."""
+    from acs.io.review_file import file_sha256, write_baseline
+
+    spec = check.spec
+    return write_baseline(
+        check.baseline,
+        review_values(check.review),
+        design=spec.name,
+        version=__version__,
+        design_sha256=file_sha256(Path(spec.source)) if spec.source else "",
+    )
+
+
+def without_baseline_item(check: DesignCheck, note: str) -> DesignCheck:
+    items = tuple(i for i in check.items if i.name != "baseline")
+    return replace(check, items=items + (CheckItem("baseline", True, note, skipped=True),))
+
+
+__all__ = [
+    "CheckItem",
+    "DesignCheck",
+    "check_file",
+    "compare_baseline",
+    "items_of",
+    "load_spec",
+    "review_file",
+    "update_baseline",
+    "without_baseline_item",
+]
