@@ -24,8 +24,64 @@ def cache_dir() -> Path:
     return Path(os.environ.get("ACS_CACHE_DIR", Path.home() / ".cache" / "acs"))
 
 
+#: casadi's dense product ``z += X y`` with the loops in axpy order (column of ``X`` outer,
+#: rows inner): contiguous, vectorisable inner loop; every entry of ``z`` still sums over the
+#: columns in the same order, so the results are bit-identical to casadi's own loop order.
+_MTIMES_DENSE = """\
+void casadi_mtimes_dense(const casadi_real* x, casadi_int nrow_x, casadi_int ncol_x,
+    const casadi_real* y, casadi_int ncol_y, casadi_real* z, casadi_int tr) {
+  casadi_int i, j, k;
+  if (tr) {
+    for (i=0; i<ncol_y; ++i) {
+      for (j=0; j<ncol_x; ++j) {
+        for (k=0; k<nrow_x; ++k) {
+          z[j + i*ncol_x] += x[k + j*nrow_x] * y[k + i*nrow_x];
+        }
+      }
+    }
+  } else {
+    for (i=0; i<ncol_y; ++i) {
+      casadi_real* __restrict zi = z + i*nrow_x;
+      for (k=0; k<ncol_x; ++k) {
+        const casadi_real* __restrict xk = x + k*nrow_x;
+        const casadi_real yk = y[k + i*ncol_x];
+        for (j=0; j<nrow_x; ++j) zi[j] += xk[j] * yk;
+      }
+    }
+  }
+}
+"""
+
+
+def _patch_source(src: str) -> str:
+    """Replace casadi's generated ``casadi_mtimes_dense`` by :data:`_MTIMES_DENSE`."""
+    head = "void casadi_mtimes_dense("
+    start = src.find(head)
+    if start < 0:
+        return src
+    end = src.find("\n}\n", start)
+    if end < 0:
+        return src
+    return src[:start] + _MTIMES_DENSE + src[end + 3 :]
+
+
+def vector_opt() -> str:
+    """Compiler flags for functions dominated by dense matrix-vector products: ``-O3`` (loop
+    vectorisation; no fast-math, and no FMA contraction, so IEEE results equal casadi's
+    virtual machine) and AVX2 where this CPU has it (the flags are part of the cache key)."""
+    flags = "-O3 -ffp-contract=off"
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as fh:
+            if " avx2" in fh.read(200_000):
+                flags += " -mavx2"
+    except OSError:
+        pass
+    return flags
+
+
 def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, bool]:
-    """Return ``(compiled_or_original, compiled?)`` for a casadi ``Function``."""
+    """Return ``(compiled_or_original, compiled?)`` for a casadi ``Function``; ``opt``: the
+    compiler flags (space separated)."""
     cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
     if cc is None or os.environ.get("ACS_NO_COMPILE"):
         return f, False
@@ -34,7 +90,7 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
         cg.add(f)
         src_path = Path(tmp) / f"{f.name()}.c"
         cg.generate(str(Path(tmp)) + os.sep)
-        src = src_path.read_bytes()
+        src = _patch_source(src_path.read_text()).encode()
     key = hashlib.sha256(src + opt.encode()).hexdigest()[:24]
     out_dir = cache_dir()
     so = out_dir / f"{f.name()}_{key}.so"
@@ -46,7 +102,7 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
                 c_file.write_bytes(src)
                 tmp_so = Path(tmp) / "f.so"
                 subprocess.run(
-                    [cc, opt, "-fPIC", "-shared", str(c_file), "-o", str(tmp_so), "-lm"],
+                    [cc, *opt.split(), "-fPIC", "-shared", str(c_file), "-o", str(tmp_so), "-lm"],
                     check=True,
                     capture_output=True,
                     timeout=600,

@@ -46,7 +46,7 @@ def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantD
     nq = 4 + L.ns  # kinematic rows before the speeds: quaternion and shape coordinates
     xdot = ca.vertcat(kin[:nq], u_dot, kin[nq:])
     f_graph = ca.Function("acs_xdot", [xm, wm], [xdot])
-    f, compiled = compile_function(f_graph) if compile_rhs else (f_graph, False)
+    f, compiled = compile_function(f_graph, opt="-O2") if compile_rhs else (f_graph, False)
     Mv, Jg = f_g(xm, wm, u_dot)
     J_u = -ca.solve(Mv, Jg, "lapacklu")
     J = ca.vertcat(J_kin[:nq, :], J_u, J_kin[nq:, :])

@@ -219,12 +219,13 @@ class IntervalIntegrator:
         self.n_steps = sum(s.n for s in segments)
         self.h_values = tuple(sorted({round(s.h, 15) for s in segments}))
         self.compiled = False
+        self._f, self._f_graph = f, f_graph
         if compile and f_graph is not None:
             cached = _COMPILED.get(cache_key) if cache_key is not None else None
             if cached is None:
-                from acs.sim.compile import compile_function
+                from acs.sim.compile import compile_function, vector_opt
 
-                cached = compile_function(self._interval(f_graph), opt="-O2")
+                cached = compile_function(self._interval(f_graph), opt=vector_opt())
                 if cache_key is not None and cached[1]:
                     if len(_COMPILED) >= 16:
                         _COMPILED.pop(next(iter(_COMPILED)))
@@ -236,6 +237,12 @@ class IntervalIntegrator:
         self._bind()
         self.x_lin: FloatArray | None = None
         self.n_relin = 0
+
+    def interval_function(self, *, compiled_form: bool) -> ca.Function:
+        """The interval ``(x0, W, *matrices) -> X`` as a casadi graph, for embedding in larger
+        functions: around the code-generable RHS (``compiled_form``) or the fast one."""
+        f = self._f_graph if compiled_form and self._f_graph is not None else self._f
+        return self._interval(f)
 
     def _interval(self, f: ca.Function) -> ca.Function:
         segments = self.segments

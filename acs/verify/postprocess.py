@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from acs.model.attitude import (
@@ -84,6 +85,46 @@ def measurement_vector(
     return out
 
 
+#: rows per call of :func:`rowwise`
+BLOCK = 500
+_BLOCKS: dict[int, tuple[ca.Function, ca.Function]] = {}
+
+
+def rowwise(f: ca.Function, *args: FloatArray) -> FloatArray:
+    """``f`` (first output, a column) at every row of ``args`` (each ``(n, size)``).
+
+    ``f`` mapped over :data:`BLOCK` rows is compiled to C once (:mod:`acs.sim.compile`, cached
+    on disk; in casadi's virtual machine without a compiler) and called per block, the last
+    block padded: evaluating the plant's momentum at every sample costs milliseconds."""
+    entry = _BLOCKS.get(id(f))
+    if entry is None or entry[0] is not f:
+        from acs.sim.compile import compile_function
+
+        fm, _ = compile_function(f.map(BLOCK), opt="-O2")
+        entry = (f, fm)
+        if len(_BLOCKS) >= 16:
+            _BLOCKS.pop(next(iter(_BLOCKS)))
+        _BLOCKS[id(f)] = entry
+    fm = entry[1]
+    n = args[0].shape[0]
+    n_pad = -(-n // BLOCK) * BLOCK
+    ins = []
+    for a in args:
+        a_pad = np.zeros((n_pad, a.shape[1]))
+        a_pad[:n] = a
+        if n_pad > n and n:
+            a_pad[n:] = a[-1]
+        ins.append(a_pad)
+    out = np.zeros((n_pad, f.size1_out(0)))
+    buf, ev = fm.buffer()
+    for j in range(0, n_pad, BLOCK):
+        for i, a in enumerate(ins):
+            buf.set_arg(i, memoryview(a[j : j + BLOCK]))
+        buf.set_res(0, memoryview(out[j : j + BLOCK]))
+        ev()
+    return out[:n]
+
+
 @dataclass(frozen=True, kw_only=True)
 class RunRecord:
     """What the loop recorded at every sample (module :mod:`acs.verify.simulator`)."""
@@ -105,6 +146,39 @@ class RunRecord:
     phi_cmd: FloatArray
     drive_names: tuple[str, ...]
     manoeuvre: tuple[float, FloatArray | None, float]
+
+
+def loop_record(sched, sens, meas_names: tuple[str, ...], **arrays: FloatArray) -> RunRecord:  # noqa: ANN001
+    """The :class:`RunRecord` of a sample loop: its arrays (``X, Y, W_eff, W_new, T_dem,
+    H_cmd, tsat, msat``) with what the schedule and the sensors already know."""
+    t = sched.t
+    n = t.size - 1
+    return RunRecord(
+        t=t,
+        dt=float(t[1] - t[0]) if n else 0.0,
+        gyro_bias=np.array([sens.gyro_bias(k) for k in range(n + 1)]),
+        q_ref=sched.ref.q,
+        omega_ref=sched.ref.omega,
+        meas_names=meas_names,
+        phi_cmd=sched.phi_cmd,
+        drive_names=sched.drive_names,
+        manoeuvre=(0.0, None, 0.0),
+        **arrays,
+    )
+
+
+#: failure messages of the sample loops (per-sample and fused: the same words)
+NONFINITE = "the plant state became non-finite (integrator failure)"
+
+
+def rate_message(limit: float) -> str:
+    return f"body rate exceeds the rate limit {limit:g} rad/s (unstable loop or integrator failure)"
+
+
+def command_message(torque: object, hinge: object | None = None, nh: int = 0) -> str:
+    if hinge is None:
+        return f"controller returned an invalid torque command {torque!r} (need 3 finite values)"
+    return f"controller returned an invalid hinge torque command {hinge!r} (need {nh})"
 
 
 def _hinge_quat(axis: FloatArray, phi: FloatArray) -> FloatArray:
@@ -147,12 +221,11 @@ def build_result(
     add(["quat_w", "quat_x", "quat_y", "quat_z"], "1", q)
     add(["quat_ref_w", "quat_ref_x", "quat_ref_y", "quat_ref_z"], "1", rec.q_ref)
     # Total angular momentum (bus + appendages + wheels) about the system CoM, inertial axes.
-    H = np.array(plant.f_momentum.map(n)(X[:, : PL.nx].T)).T
+    H = rowwise(plant.f_momentum, X[:, : PL.nx])
     add(["H_x", "H_y", "H_z"], "N m s", H)
 
     # Plant inputs in effect at the samples (drive torques, net wheel torques).
-    F = cl.f_input.map(n)
-    WP = np.array(F(X.T, rec.W_eff.T)).T
+    WP = rowwise(cl.f_input, X, rec.W_eff)
     hinge_apps = [p.spec for p in plant.parts if p.spec.hinged]
     phi_nom = np.zeros((n, PL.nh))
     drive_torque: dict[str, FloatArray] = {}

@@ -143,6 +143,18 @@ class SensorModel:
         )
         self._q_held: FloatArray | None = None
 
+    def tables(self) -> dict[str, FloatArray | None]:
+        """The pregenerated noise of the run (per sample): star-tracker noise quaternions
+        ``st_q``, gyro bias ``bias`` and white rate noise ``arw``, encoder noise ``enc``
+        (``None`` for a sensor left out); for the fused loop (:mod:`acs.verify.fused`)."""
+        gy = self.suite.gyro is not None
+        return {
+            "st_q": self._st_noise,
+            "bias": self._bias if gy else None,
+            "arw": self._arw if gy else None,
+            "enc": self._enc,
+        }
+
     def star_tracker(self, k: int, q_delayed: FloatArray) -> tuple[FloatArray, bool]:
         """Star-tracker output at sample ``k`` from the (latency-delayed) true attitude."""
         if self._st_noise is None:

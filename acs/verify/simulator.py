@@ -14,7 +14,9 @@ controller's period):
    torques are sampled at the integrator-step midpoints, wheel friction and hinge-drive loops
    act continuously (:mod:`acs.verify.dynamics`).
 
-No Python runs per integrator step. A non-finite state or a body rate beyond the scenario's
+No Python runs per integrator step; for a linear controller none runs per sample either
+(:mod:`acs.verify.fused`: the same loop as one casadi function over many samples, same
+results to round-off; ``fused=False`` forces this loop). A non-finite state or a body rate beyond the scenario's
 ``rate_limit`` stops the run with :class:`SimulationFailure` (time and state in the message).
 """
 
@@ -36,13 +38,22 @@ from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.verify.actuators import ActuatorSet, IdealTorque, ReactionWheels
 from acs.verify.controller import Command, Controller, Measurement, command_names, measurement_names
 from acs.verify.dynamics import ClosedLoopDynamics
+from acs.verify.fused import fly_fused, fusable
 from acs.verify.integrator import (
     IntegrationMethod,
     IntervalIntegrator,
     SolveIvpIntegrator,
     interval_segments,
 )
-from acs.verify.postprocess import RunRecord, build_result, measurement_vector
+from acs.verify.postprocess import (
+    NONFINITE,
+    RunRecord,
+    build_result,
+    command_message,
+    loop_record,
+    measurement_vector,
+    rate_message,
+)
 from acs.verify.reference import ReferenceSamples, SlewReference, disturbance_torque
 from acs.verify.result import SimulationResult
 from acs.verify.scenario import IntegratorSettings, Scenario, check_scenario
@@ -130,6 +141,7 @@ def simulate_closed_loop(
     seed: int | None = None,
     formulation: Formulation = Formulation.EXACT,
     progress: Callable[[float], None] | None = None,
+    fused: bool = True,
 ) -> SimulationResult:
     """Fly ``scenario`` on the nonlinear model of ``sc`` with ``controller``.
 
@@ -149,6 +161,9 @@ def simulate_closed_loop(
         Noise seed; default the scenario's.
     progress
         Called with the completed fraction (0..1) about every 1 % of the run.
+    fused
+        Run a linear controller in the fused loop (:mod:`acs.verify.fused`, same results);
+        ``False`` forces the per-sample loop.
 
     Returns
     -------
@@ -206,20 +221,19 @@ def simulate_closed_loop(
         check(meas_names, command_names(PL.hinge_names))
     controller.reset()
     sens = SensorModel(sensors, dt=dt, n_samples=sched.t.size, n_hinges=PL.nh, seed=seed)
-    rec = _fly(
-        x,
-        sched,
-        plant=plant,
-        cl=cl,
-        integ=integ,
-        controller=controller,
-        sens=sens,
-        latency=sensors.latency,
-        actuators=actuators,
-        settings=scenario.integrator,
-        meas_names=meas_names,
-        progress=progress,
-    )
+    lat_idx = _latency_index(sched.t, sched.t_steps, sensors.latency)
+    fused = fused and fusable(controller, sens, integ, lat_idx)
+    kw = dict(plant=plant, cl=cl, integ=integ, controller=controller, sens=sens,
+              actuators=actuators, settings=scenario.integrator, meas_names=meas_names,
+              progress=progress)  # fmt: skip
+    if fused:
+
+        def fail(msg: str, *, t: float, x: FloatArray) -> SimulationFailure:
+            return SimulationFailure(msg, t=t, state=_state_summary(plant, x))
+
+        rec = fly_fused(x, sched, lat_idx=lat_idx, fail=fail, **kw)
+    else:
+        rec = _fly(x, sched, lat_idx=lat_idx, **kw)
     t = sched.t
     manoeuvre = _manoeuvre(scenario, rec.X[0, 0:4], sched.ref.q[0])
     info = {
@@ -237,6 +251,7 @@ def simulate_closed_loop(
         "relinearisations": integ.n_relin,
         "compiled_interval": integ.compiled,
         "compiled_plant": dyn.compiled,
+        "fused_loop": fused,
         "seed": seed,
         "formulation": formulation.value,
         "gravity_gradient": scenario.gravity_gradient,
@@ -378,7 +393,7 @@ def _fly(
     integ: IntervalIntegrator | SolveIvpIntegrator,
     controller: Controller,
     sens: SensorModel,
-    latency: float,
+    lat_idx: tuple[np.ndarray, np.ndarray, FloatArray] | None,
     actuators: ActuatorSet,
     settings: IntegratorSettings,
     meas_names: tuple[str, ...],
@@ -400,7 +415,6 @@ def _fly(
     H_cmd = np.zeros((n + 1, PL.nh))
     tsat = np.zeros(n + 1)
     msat = np.zeros(n + 1)
-    lat_idx = _latency_index(t, sched.t_steps, latency)
     q_hist = np.zeros((1 + n * n_steps, 4)) if lat_idx is not None else None
     if q_hist is not None:
         q_hist[0] = x[0:4]
@@ -477,7 +491,7 @@ def _fly(
         x_next = Xs[-1].copy()
         if not np.isfinite(x_next).all():
             raise SimulationFailure(
-                "the plant state became non-finite (integrator failure)",
+                NONFINITE,
                 t=tk,
                 state=_state_summary(plant, x),
             )
@@ -486,8 +500,7 @@ def _fly(
         wx, wy, wz = x_next[u0 : u0 + 3]
         if wx * wx + wy * wy + wz * wz > rl2:
             raise SimulationFailure(
-                f"body rate exceeds the rate limit {settings.rate_limit:g} rad/s (unstable "
-                "loop or integrator failure)",
+                rate_message(settings.rate_limit),
                 t=float(t[k + 1]),
                 state=_state_summary(plant, x_next),
             )
@@ -503,25 +516,10 @@ def _fly(
     # Disturbances and drive rates in effect at the samples (for the record).
     W_eff[:, sl_Td] = sched.dist_t
     W_eff[:n, sl_rate] = sched.rate_mid[:, 0]
-    return RunRecord(
-        t=t,
-        dt=dt,
-        X=X,
-        Y=Y,
-        W_eff=W_eff,
-        W_new=W_new,
-        T_dem=T_dem,
-        H_cmd=H_cmd,
-        tsat=tsat,
-        msat=msat,
-        gyro_bias=np.array([sens.gyro_bias(k) for k in range(n + 1)]),
-        q_ref=ref.q,
-        omega_ref=ref.omega,
-        meas_names=meas_names,
-        phi_cmd=sched.phi_cmd,
-        drive_names=sched.drive_names,
-        manoeuvre=(0.0, None, 0.0),
-    )
+    return loop_record(
+        sched, sens, meas_names, X=X, Y=Y, W_eff=W_eff, W_new=W_new, T_dem=T_dem,
+        H_cmd=H_cmd, tsat=tsat, msat=msat,
+    )  # fmt: skip
 
 
 def _check_command(
@@ -532,7 +530,7 @@ def _check_command(
         torque = np.asarray(torque, dtype=float).reshape(-1) if torque is not None else None
     if torque is None or torque.size != 3 or not math.isfinite(float(torque @ torque)):
         raise SimulationFailure(
-            f"controller returned an invalid torque command {torque!r} (need 3 finite values)",
+            command_message(torque),
             t=t,
             state=_state_summary(plant, x),
         )
@@ -542,7 +540,7 @@ def _check_command(
     hinge = np.asarray(hinge, dtype=float).reshape(-1)
     if hinge.size != nh or not np.all(np.isfinite(hinge)):
         raise SimulationFailure(
-            f"controller returned an invalid hinge torque command {hinge!r} (need {nh})",
+            command_message(torque, hinge, nh),
             t=t,
             state=_state_summary(plant, x),
         )
