@@ -52,12 +52,17 @@ def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
     return spec
 
 
+#: What ``acs check`` computes: no hinge sweep, no step comparison (report-only figures).
+CHECK_SETTINGS = ReviewSettings(hinge_sweep_deg=(), step_deg=0.0)
+
+
 def review_file(
     path: Path,
     *,
     fly: bool = True,
     progress: Callable[[str, float], None] | None = None,
     need_requirements: bool = True,
+    settings: ReviewSettings | None = None,
 ) -> tuple[DesignSpec, DesignReview, dict[str, str]]:
     """Load the design file, its model and scenarios; review it; hash its inputs."""
     from acs.io.model_file import load_model
@@ -67,7 +72,8 @@ def review_file(
     spec = load_spec(path, need_requirements=need_requirements)
     sc = load_model(spec.model_path)
     scenarios = [load_scenario(p, orbit=sc.orbit) for p in spec.scenario_paths] if fly else []
-    review = review_design(spec, sc, scenarios, settings=ReviewSettings(fly=fly), progress=progress)
+    settings = replace(settings or ReviewSettings(), fly=fly)
+    review = review_design(spec, sc, scenarios, settings=settings, progress=progress)
     return spec, review, input_hashes(spec)
 
 
@@ -76,14 +82,15 @@ def tolerances(spec: DesignSpec) -> dict[str, Tolerance]:
 
 
 def compare_baseline(
-    spec: DesignSpec, review: DesignReview, baseline: Path
+    spec: DesignSpec, review: DesignReview, baseline: Path, old: BaselineValues | None = None
 ) -> tuple[Comparison | None, BaselineValues | None]:
-    """Compare against ``baseline`` if the file exists (``None`` otherwise)."""
+    """Compare against ``baseline`` (``old``: already read) if the file exists."""
     from acs.io.review_file import read_baseline
 
-    if not baseline.exists():
-        return None, None
-    old = read_baseline(baseline, design=spec.name)
+    if old is None:
+        if not baseline.exists():
+            return None, None
+        old = read_baseline(baseline, design=spec.name)
     new = review_values(review)
     c = compare(
         spec.name,
@@ -122,7 +129,8 @@ def items_of(
         msg = (
             f"baseline {baseline}: {comparison.compared} quantities within tolerance"
             if not reg
-            else "; ".join(c.message for c in reg)
+            else f"baseline {baseline}: {len(reg)} of {comparison.compared} quantities "
+            "regressed beyond tolerance:\n" + "\n".join(f"      {c.message}" for c in reg)
         )
         items.append(CheckItem("baseline", not reg, msg))
     return tuple(items)
@@ -136,13 +144,16 @@ def check_file(
     progress: Callable[[str, float], None] | None = None,
 ) -> DesignCheck:
     """Review the design file and compare it against its baseline."""
-    from acs.io.review_file import baseline_path
+    from acs.io.review_file import baseline_path, read_baseline
 
-    spec, review, inputs = review_file(path, fly=fly, progress=progress)
+    spec = load_spec(path, need_requirements=True)
     bpath = Path(baseline) if baseline is not None else baseline_path(spec)
     if baseline is not None and not bpath.exists():
         raise AcsInputError("baseline file not found", where=str(bpath))
-    comparison, old = compare_baseline(spec, review, bpath)
+    # a bad baseline is bad input: refused before the computation
+    old = read_baseline(bpath, design=spec.name) if bpath.exists() else None
+    spec, review, inputs = review_file(path, fly=fly, progress=progress, settings=CHECK_SETTINGS)
+    comparison, old = compare_baseline(spec, review, bpath, old)
     return DesignCheck(
         spec=spec,
         review=review,

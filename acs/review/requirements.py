@@ -131,6 +131,23 @@ def _result(
     r: Requirement, items: Sequence[ItemValue], *, context: str, why: str = ""
 ) -> RequirementResult:
     vals = [(i.value, i) for i in items if i.value is not None]
+    if items and not vals:  # e.g. every mode phase-stabilised: verdicts without a number
+        passed = all(i.passed for i in items)
+        pick_ = next((i for i in items if not i.passed), items[0])
+        return RequirementResult(
+            id=r.id,
+            quantity=r.quantity.key,
+            sense=r.sense,
+            limit=r.limit,
+            unit=UNITS[r.quantity],
+            context=context,
+            value=None,
+            worst=pick_.item,
+            passed=passed,
+            message=f"{r.id}: {'met' if passed else 'not met'} ({pick_.item}: {pick_.note})",
+            items=tuple(items),
+            description=r.description,
+        )
     if not vals:
         return RequirementResult(
             id=r.id,
