@@ -58,6 +58,7 @@ from acs.review.requirements import (
     evaluate_loop_requirement,
     evaluate_scenario_requirement,
 )
+from acs.verify.actuators import ActuatorSet, IdealTorque
 from acs.verify.reference import HoldReference
 from acs.verify.result import SimulationResult
 from acs.verify.scenario import InitialConditions, Scenario
@@ -221,7 +222,12 @@ def _step(
         reference=HoldReference(q=from_rotvec(step)),
         initial=InitialConditions(quaternion=IDENTITY.copy()),
     )
-    res = simulate_closed_loop(sc, scn, d.spec.build_controller(sc), delay=d.spec.delay)
+    # ideal body torque, but the design's hinge drives (the linear plant closes them too)
+    acts = d.spec.actuators
+    acts = None if acts is None else ActuatorSet(torque=IdealTorque(), drives=acts.drives)
+    res = simulate_closed_loop(
+        sc, scn, d.spec.build_controller(sc), actuators=acts, delay=d.spec.delay
+    )
     yn = np.column_stack([res.column(k) for k in THETA]) * deg
     m = min(len(t), len(res.t))
     nonlinear = time_response(res.t[:m], yn[:m], names=THETA, label="nonlinear, all modes")
