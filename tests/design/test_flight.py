@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from acs.design.spec import DesignSpec, Quantity, Requirement
+from acs.design.spec import DesignSpec
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario, parse_scenario
+from acs.review.requirements import scenario_value
 from acs.verify.result import SimulationResult
 from acs.verify.simulator import simulate_closed_loop
 
@@ -38,28 +39,6 @@ def fly(spec: DesignSpec, scenario_path: Path | None = None, scenario=None) -> S
         sensors=spec.sensors or scn.sensors,
         delay=spec.delay if scn.delay is None else scn.delay,
     )
-
-
-def value(r: Requirement, res: SimulationResult) -> float:
-    """The run's value of a scenario requirement (what ``acs check`` will evaluate)."""
-    m = res.metrics
-    q = r.quantity
-    if q is Quantity.SETTLING_TIME_S:
-        return math.inf if m.settling_time is None else m.settling_time
-    if q is Quantity.OVERSHOOT_PERCENT:
-        return 100 * (m.overshoot or 0.0)
-    if q is Quantity.TORQUE_PEAK_NM:
-        return max(m.torque_peak)
-    if q is Quantity.TORQUE_RMS_NM:
-        return max(m.torque_rms)
-    if q is Quantity.SATURATION_TIME_S:
-        return m.torque_saturation_time + m.momentum_saturation_time
-    if q is Quantity.POINTING_ERROR_DEG:
-        stats = (
-            m.bus if r.params.get("signal", "bus") == "bus" else m.nodes[str(r.params["signal"])]
-        )
-        return getattr(stats, str(r.params.get("metric", "peak"))) / DEG
-    raise AssertionError(f"no evaluation for {q}")
 
 
 def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:
@@ -85,7 +64,7 @@ def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:
     assert res.metrics.peak_modal_deflection["antenna"][0] > 1e-5  # > 10 um at the tip
     for r in spec.requirements:
         if r.scenario == "slew_30deg":
-            v = value(r, res)
+            v = scenario_value(r, res)
             assert (v >= r.limit) if r.sense == "min" else (v <= r.limit), (r.id, v)
 
 
@@ -128,5 +107,5 @@ def test_design_meets_its_scenario_requirements(design: Path, scenario: Path) ->
     assert res.passed, [c.message for c in res.checks if not c.passed]
     for r in spec.requirements:
         if r.scenario == scenario.stem:
-            v = value(r, res)
+            v = scenario_value(r, res)
             assert (v >= r.limit) if r.sense == "min" else (v <= r.limit), (r.id, v, r.limit)
