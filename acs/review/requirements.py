@@ -45,6 +45,7 @@ from acs.analysis.flexible import ModeStabilisation, Stabilisation
 from acs.analysis.results import Result
 from acs.design.spec import Quantity, Requirement
 from acs.errors import AcsInputError
+from acs.verify.metrics import pointing_stats
 from acs.verify.result import SimulationResult
 
 DEG = math.pi / 180.0
@@ -285,6 +286,8 @@ def scenario_value(r: Requirement, res: SimulationResult) -> float:
     m = res.metrics
     q = r.quantity
     if q is Quantity.SETTLING_TIME_S:
+        if "band_deg" in r.params:  # the requirement's band, not the scenario's
+            return _settling(res, float(r.params["band_deg"]) * DEG)
         return math.inf if m.settling_time is None else m.settling_time
     if q is Quantity.OVERSHOOT_PERCENT:
         return 100.0 * (m.overshoot or 0.0)
@@ -310,11 +313,34 @@ def scenario_value(r: Requirement, res: SimulationResult) -> float:
                 f"have bus, {', '.join(m.nodes) or '(no nodes)'}"
             )
         metric = str(r.params.get("metric", "peak"))
+        prefix = "theta_" if signal == "bus" else f"{signal}_"
         if metric == "final":  # the error norm at the last sample
-            prefix = "theta_" if signal == "bus" else f"{signal}_"
             return float(np.linalg.norm(res.columns(prefix)[-1, :3])) / DEG
+        if "after_s" in r.params or "window_s" in r.params:  # the requirement's window
+            w0, _, rw = m.window
+            stats = pointing_stats(
+                res.t,
+                res.columns(prefix)[:, :3],
+                float(r.params.get("after_s", w0)),
+                float(r.params.get("window_s", rw)),
+            )
         return float(getattr(stats, metric)) / DEG
     raise AssertionError(q)
+
+
+def _settling(res: SimulationResult, band: float) -> float:
+    """Settling time after the manoeuvre end into ``band`` (rad), as
+    :func:`acs.verify.metrics.compute_metrics` defines it (``inf``: not settled)."""
+    t = res.t
+    norm = np.linalg.norm(res.columns("theta_")[:, :3], axis=1)
+    end = res.metrics.manoeuvre_end
+    outside = (t >= end - 1e-9) & (norm > band)
+    if not np.any(outside):
+        return 0.0
+    if outside[-1]:
+        return math.inf
+    last = int(np.flatnonzero(outside)[-1])
+    return float(t[last + 1] - end)
 
 
 def evaluate_scenario_requirement(

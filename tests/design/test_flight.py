@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from acs.design.spec import DesignSpec
+from acs.design.spec import DesignSpec, Quantity, Requirement
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario, parse_scenario
@@ -66,6 +66,21 @@ def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:
         if r.scenario == "slew_30deg":
             v = scenario_value(r, res)
             assert (v >= r.limit) if r.sense == "min" else (v <= r.limit), (r.id, v)
+    # A requirement's own settling band is applied to the flight data; at the scenario's
+    # band (0.05 deg) it reproduces the engine's metric, a tighter band takes longer.
+    def settle(band: float) -> float:
+        r = Requirement(
+            id="s",
+            quantity=Quantity.SETTLING_TIME_S,
+            limit=60.0,
+            scenario="slew_30deg",
+            params={"band_deg": band},
+        )
+        return scenario_value(r, res)
+
+    assert res.metrics.settle_band == pytest.approx(0.05 * DEG)
+    assert settle(0.05) == res.metrics.settling_time
+    assert settle(0.0005) > settle(0.05)
 
 
 def test_two_wing_design_holds_under_disturbance() -> None:
