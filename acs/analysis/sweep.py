@@ -142,11 +142,14 @@ def dispersed(
     *,
     freq_scale: float = 1.0,
     zeta: float | None = None,
+    zeta_scale: float = 1.0,
     appendages: tuple[str, ...] | None = None,
 ) -> Spacecraft:
     """``sc`` with the cantilever modal frequencies of ``appendages`` (default: all) scaled
     by ``freq_scale`` (stiffness scaled, mode shapes and masses kept) and, if given, every
-    modal damping ratio set to ``zeta``."""
+    modal damping ratio set to ``zeta``, else scaled by ``zeta_scale``."""
+    if not np.isfinite(zeta_scale) or zeta_scale < 0.0:
+        raise AcsInputError(f"zeta_scale must be >= 0, got {zeta_scale}")
     if not np.isfinite(freq_scale) or freq_scale <= 0.0:
         raise AcsInputError(f"freq_scale must be > 0, got {freq_scale}")
     names = {a.name for a in sc.appendages}
@@ -159,7 +162,7 @@ def dispersed(
             new.append(app)
             continue
         m = app.modes
-        z = m.zeta if zeta is None else np.full_like(m.zeta, float(zeta))
+        z = m.zeta * zeta_scale if zeta is None else np.full_like(m.zeta, float(zeta))
         new.append(replace(app, modes=replace(m, Omega=m.Omega * freq_scale, zeta=z)))
     return replace(sc, appendages=tuple(new))
 

@@ -52,8 +52,8 @@ def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
     return spec
 
 
-#: What ``acs check`` computes: no hinge sweep, no step comparison (report-only figures).
-CHECK_SETTINGS = ReviewSettings(hinge_sweep_deg=(), step_deg=0.0)
+#: What ``acs check`` computes: no sweeps, no step comparison (report-only sections).
+CHECK_SETTINGS = ReviewSettings(hinge_sweep_deg=(), dispersion_sweep=(), step_deg=0.0)
 
 
 def review_file(

@@ -233,6 +233,35 @@ def _flights(review: DesignReview) -> str:
     )
 
 
+def _dispersion(review: DesignReview) -> str:
+    sw = review.dispersion
+    assert sw is not None
+    keys = ("input.gain_margin_db", "input.phase_margin_deg", "input.multiloop_disk_margin")
+    rows = []
+    for pt in sw.points:
+        f, z = pt.values
+        vals = [fmt(pt.summary.get(k)) for k in keys] if pt.stable else ["unstable"] * 3
+        rows.append([f"×{f:g}", f"×{z:g}", *vals])
+    worst = {w.quantity: w for w in sw.worst}
+    rows.append(
+        [
+            "worst",
+            "",
+            *[
+                f"{fmt(worst[k].value)} at ×{worst[k].at[0]:g}, ×{worst[k].at[1]:g}"
+                if k in worst
+                else "–"
+                for k in keys
+            ],
+        ]
+    )
+    return (
+        "<p>Every appendage's cantilever frequencies and damping scaled together, the plant "
+        "relinearised and the controller fixed; loop at the plant input.</p>"
+        + _table(["frequency", "damping", "GM dB", "PM deg", "multiloop disk α"], rows, left=2)
+    )
+
+
 def _comparison(c: Comparison | None, baseline: str | None) -> str:
     if c is None:
         where = f" ({html.escape(baseline)})" if baseline else ""
@@ -328,6 +357,8 @@ def render_html(
             f"<p>{len(review.sweep.points)} angles; {len(review.sweep.unstable)} unstable.</p>",
             _table(["quantity (worst case)", "value", "at"], rows),
         ]
+    if review.dispersion is not None:
+        out += ["<h2>Modal dispersion sweep</h2>", _dispersion(review)]
     if review.flights:
         out += ["<h2>Nonlinear flights</h2>", _flights(review)]
     out.append("<h2>Figures</h2>")

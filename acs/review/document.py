@@ -59,6 +59,13 @@ def review_document(
         "flexible": {str(k): to_builtin(v) for k, v in review.flexible.items()},
         "full_model": None if review.full is None else review.full.as_dict(),
         "hinge_sweep": sweep,
+        "dispersion_sweep": None
+        if review.dispersion is None
+        else {
+            "parameters": list(review.dispersion.parameters),
+            "points": to_builtin(review.dispersion.points),
+            "worst": to_builtin(review.dispersion.worst),
+        },
         "flights": [_flight(f) for f in review.flights],
         "warnings": list(d.warnings),
         "timings_s": dict(review.timings),

@@ -10,7 +10,9 @@
    appendage kept; loop broken at the plant input): the spillover check — its closed loop
    must be stable;
 3. sweeps the margins at the plant input over the angle of the first hinged appendage
-   (the array turns once per orbit; every 45 deg by default), controller fixed;
+   (the array turns once per orbit; every 45 deg by default) and over a grid of modal
+   frequency/damping dispersions (all cantilever frequencies x0.8..1.2, damping x1 and
+   x0.5), controller fixed, worst cases named;
 4. compares the linear and the nonlinear response to a small attitude step (ideal torque,
    perfect sensors, the design's rate and delay);
 5. flies every verification scenario of the design on the full nonlinear model, with the
@@ -41,6 +43,7 @@ from acs.analysis import (
     StepComparison,
     SweepResult,
     analyse_loop,
+    dispersed,
     flexible_modes,
     margin_sweep,
     time_response,
@@ -78,6 +81,8 @@ class ReviewSettings:
     ----------
     full_model : analyse the controller on the untruncated linear model too.
     hinge_sweep_deg : hinge angles of the sweep (deg; empty: no sweep).
+    dispersion_sweep : ``(freq_scale, zeta_scale)`` points of the modal-dispersion sweep
+        (every appendage's cantilever frequencies and damping scaled together; empty: none).
     step_deg : amplitude of the linear/nonlinear step comparison (0: none).
     step_duration_s : its length.
     fly : fly the design's verification scenarios.
@@ -85,6 +90,9 @@ class ReviewSettings:
 
     full_model: bool = True
     hinge_sweep_deg: tuple[float, ...] = tuple(float(a) for a in range(-180, 180, 45))
+    dispersion_sweep: tuple[tuple[float, float], ...] = tuple(
+        (f, z) for f in (0.8, 0.9, 1.1, 1.2) for z in (1.0, 0.5)
+    )
     step_deg: float = 0.1
     step_duration_s: float = 60.0
     fly: bool = True
@@ -122,6 +130,7 @@ class DesignReview:
     full: LoopAnalysis | None
     sweep: SweepResult | None
     sweep_appendage: str | None
+    dispersion: SweepResult | None
     step: StepComparison | None
     flights: tuple[Flight, ...]
     requirements: tuple[RequirementResult, ...]
@@ -297,7 +306,21 @@ def review_design(
             parameters=(f"{app}_angle_rad",),
             settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
         )
-    mark("hinge sweep", 0.6)
+    mark("hinge sweep", 0.55)
+    dispersion = None
+    if s.dispersion_sweep and a.stability.stable:
+
+        def build_dispersed(freq_scale: float, zeta_scale: float) -> FeedbackLoop:
+            moved = dispersed(sc, freq_scale=freq_scale, zeta_scale=zeta_scale)
+            return _loop(d, d.loop_plant_at(moved))
+
+        dispersion = margin_sweep(
+            build_dispersed,
+            list(s.dispersion_sweep),
+            parameters=("freq_scale", "zeta_scale"),
+            settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+        )
+    mark("dispersion sweep", 0.62)
     step = (
         _step(d, sc, loop, list(plant.state_labels), s)
         if s.step_deg > 0 and a.stability.stable
@@ -357,6 +380,7 @@ def review_design(
         full=full,
         sweep=sweep,
         sweep_appendage=app,
+        dispersion=dispersion,
         step=step,
         flights=tuple(flights),
         requirements=tuple(results),

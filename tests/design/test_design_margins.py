@@ -14,7 +14,9 @@ from acs.io.model_file import load_model
 from acs.review.review import ReviewSettings, review_design
 
 DESIGNS = sorted((Path(__file__).resolve().parents[2] / "designs").glob("*.toml"))
-LOOP_ONLY = ReviewSettings(full_model=False, hinge_sweep_deg=(), step_deg=0.0, fly=False)
+LOOP_ONLY = ReviewSettings(
+    full_model=False, hinge_sweep_deg=(), dispersion_sweep=(), step_deg=0.0, fly=False
+)
 
 
 @pytest.mark.parametrize("path", DESIGNS, ids=[p.stem for p in DESIGNS])
