@@ -51,6 +51,13 @@ def test_dispersed_scales_frequencies_and_sets_damping():
         dispersed(sc, appendages=("boom",))
     with pytest.raises(AcsInputError, match="freq_scale"):
         dispersed(sc, freq_scale=0.0)
+    h = dispersed(sc, zeta_scale=0.5)
+    for name in ("panel", "antenna"):
+        np.testing.assert_array_equal(
+            h.appendage(name).modes.zeta, 0.5 * sc.appendage(name).modes.zeta
+        )
+    with pytest.raises(AcsInputError, match="zeta_scale"):
+        dispersed(sc, zeta_scale=-1.0)
 
 
 @pytest.mark.slow
