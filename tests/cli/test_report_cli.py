@@ -122,3 +122,18 @@ def test_html_renders_in_headless_chromium(reports, tmp_path) -> None:  # noqa: 
     assert m, dom[:500]
     loaded, total = int(m.group(1)), int(m.group(2))
     assert total >= 10 and loaded == total
+
+
+def test_unstable_design_report_says_unstable_and_gives_no_margins(tmp_path, capsys) -> None:  # noqa: ANN001
+    from tests.cli.test_review_cli import write
+
+    d = write(tmp_path, bw=0.3, name="wild")  # PD far too fast for the 10 Hz loop and delay
+    out = tmp_path / "out"
+    assert main(["report", str(d), "--out", str(out), "--no-fly", "--progress", "never"]) == 1
+    doc = json.loads((out / "margins.json").read_text())
+    assert doc["passed"] is False and doc["margins"] == {}
+    assert doc["analysis"]["input"] is None and doc["analysis"]["output"] is None
+    assert all(r["value"] is None and not r["passed"] for r in doc["requirements"])
+    html = (out / "index.html").read_text()
+    assert "closed loop unstable" in html and "Margins (design plant)" not in html
+    assert "REQUIREMENTS NOT MET" in html
