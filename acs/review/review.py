@@ -170,11 +170,15 @@ class DesignReview:
             out[f"{p}.mimo.disk_margin"] = pa.multiloop_disk.alpha
             out[f"{p}.mimo.modulus_margin"] = 1.0 / pa.sensitivity_peak
         modes = self.flexible.get(DEFAULT_DISPERSION) or next(iter(self.flexible.values()), ())
+        seen: dict[str, int] = {}
         for m in modes:
+            # two modes dominated by the same state get distinct keys (name, name#2, ...)
+            seen[m.mode.name] = seen.get(m.mode.name, 0) + 1
+            name = m.mode.name + (f"#{seen[m.mode.name]}" if seen[m.mode.name] > 1 else "")
             if m.kind.value == "gain":
-                out[f"flexible.{m.mode.name}.attenuation_db"] = m.attenuation_db
+                out[f"flexible.{name}.attenuation_db"] = m.attenuation_db
             elif m.worst_phase_margin_deg is not None:
-                out[f"flexible.{m.mode.name}.phase_margin_deg"] = m.worst_phase_margin_deg
+                out[f"flexible.{name}.phase_margin_deg"] = m.worst_phase_margin_deg
         return out
 
 
