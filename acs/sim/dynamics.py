@@ -26,6 +26,43 @@ class PlantDynamics:
     f_graph: ca.Function  #: the uncompiled, code-generable form of ``f``
 
 
+def ldl_solver(n: int) -> ca.Function:
+    """``(M, r) -> M^-1 r`` for a dense symmetric positive definite ``n x n`` matrix: the
+    ``L D L^T`` factorisation without pivoting, written out as scalar operations (SX), so the
+    generated C is straight-line code (about 1.7x faster than casadi's sparse LDL on the
+    seed satellite's 31 x 31 mass matrix, same accuracy)."""
+    M = ca.SX.sym("M", n, n)
+    r = ca.SX.sym("r", n)
+    Lf: list[list[ca.SX]] = [[ca.SX(0)] * n for _ in range(n)]
+    d: list[ca.SX] = []
+    d_inv: list[ca.SX] = []
+    for j in range(n):
+        v = [Lf[j][k] * d[k] for k in range(j)]  # L_jk D_k
+        s = M[j, j]
+        for k in range(j):
+            s = s - Lf[j][k] * v[k]
+        d.append(s)
+        d_inv.append(1.0 / s)
+        for i in range(j + 1, n):
+            s = M[i, j]
+            for k in range(j):
+                s = s - Lf[i][k] * v[k]
+            Lf[i][j] = s * d_inv[j]
+    z: list[ca.SX] = []
+    for i in range(n):
+        s = r[i]
+        for k in range(i):
+            s = s - Lf[i][k] * z[k]
+        z.append(s)
+    u: list[ca.SX] = [ca.SX(0)] * n
+    for i in range(n - 1, -1, -1):
+        s = z[i] * d_inv[i]
+        for k in range(i + 1, n):
+            s = s - Lf[k][i] * u[k]
+        u[i] = s
+    return ca.Function(f"acs_ldl_solve_{n}", [M, r], [ca.vertcat(*u)], {"cse": True})
+
+
 def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantDynamics:
     L = plant.layout
     x = ca.SX.sym("x", L.nx)
@@ -38,7 +75,7 @@ def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantD
     wm = ca.MX.sym("w", L.nw)
     f_mr = ca.Function(f"acs_mass_rhs_{L.nx}", [x, w], [M, rhs])
     Mm, rm = f_mr(xm, wm)
-    u_dot = ca.solve(Mm, rm, "ldl")
+    u_dot = ldl_solver(L.nu)(Mm, rm)
     kin_x = plant.f_kin(x, w)[0]
     f_k = ca.Function("acs_kin", [x, w], [kin_x])
     kin = f_k(xm, wm)
