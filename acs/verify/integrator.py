@@ -1,21 +1,19 @@
-"""Plant integration between controller samples: ETDRK4 with the exponentials as inputs.
+"""Plant integration between controller samples: one casadi call per interval.
 
-The scheme is the exponential Runge–Kutta method of :mod:`acs.sim.etd` (Cox & Matthews
-ETDRK4): ``x' = L x + N(x, w)`` with ``L`` the Jacobian at a recent state, the stiff linear
-modal dynamics propagated exactly, ``N = f - L x`` to 4th order. Two things differ from
-:class:`acs.sim.etd.ETDRK4`, both for closed-loop speed:
+The scheme is the exponential Runge–Kutta method of :mod:`acs.sim.etd` (ETDRK4 by default,
+ETD2RK for long runs where ~1e-8 rad is accurate enough): the stiff linear modal dynamics
+propagated exactly, the nonlinear remainder to 4th (2nd) order. For closed-loop speed:
 
-* the matrices ``L, e^{hL}, ...`` are *inputs* of one casadi ``Function`` built once per run,
-  so relinearising costs a Jacobian and the phi-functions (:func:`phi_functions_fast`, a
-  few milliseconds) and no rebuild of the graph;
+* the step's matrices are *inputs* of one casadi ``Function`` built once per run, so
+  relinearising costs a Jacobian and the phi-functions (a few milliseconds) and no rebuild
+  of the graph;
 * a controller interval is one call through casadi's buffer interface (no argument
   conversion): the input ``w`` is given per step (commands held, disturbances sampled at the
   step midpoints), with up to two step sizes when a fractional computational delay splits
-  the interval.
+  the interval; the interval graph also serves the fused loop (:mod:`acs.verify.fused`).
 
-ETD2RK (same family, 2nd order in ``N``, two RHS evaluations per step instead of four) is
-offered for long runs where ~1e-8 rad is accurate enough; ``SolveIvpIntegrator`` runs the same
-interface with ``scipy.integrate.solve_ivp`` (reference and benchmarks).
+``SolveIvpIntegrator`` runs the same interface with ``scipy.integrate.solve_ivp`` (reference
+and benchmarks).
 """
 
 from __future__ import annotations
@@ -27,9 +25,14 @@ import casadi as ca
 import numpy as np
 
 from acs.model.attitude import FloatArray
-
-_CONSTS = ("L", "E", "E2", "Q", "F1", "F2", "F3")
-_CONSTS2 = ("L", "P1", "P2")  # ETD2RK: L, h phi1(hL), h phi2(hL)
+from acs.sim.etd import (
+    ETD2RK_MATRICES,
+    ETDRK4_MATRICES,
+    etd2_constants,
+    etd2_step,
+    etd_constants,
+    etd_step,
+)
 
 
 class IntegrationMethod(enum.Enum):
@@ -38,117 +41,6 @@ class IntegrationMethod(enum.Enum):
     ETDRK4 = "etdrk4"  #: exponential RK4, one casadi call per interval (default)
     ETD2RK = "etd2rk"  #: exponential RK2 (Cox & Matthews): 2 RHS evaluations per step, faster
     SOLVE_IVP = "solve_ivp"  #: scipy.integrate.solve_ivp per step (reference/cross-check; slow)
-
-
-def _balance(Z: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Diagonal similarity ``D^-1 Z D`` with powers of 2 reducing the 1-norm (Parlett–Reinsch)."""
-    import scipy.linalg as sla
-
-    B, (scale, _) = sla.matrix_balance(Z, permute=False, separate=True)
-    return B, scale
-
-
-def phi_functions_fast(Z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """``e^Z, phi1(Z), phi2(Z), phi3(Z)`` by balancing, Taylor series and squaring.
-
-    ``phi_k(Z) = sum_j Z^j / (j + k)!``. The balanced matrix is scaled by ``2^-s`` to 1-norm
-    <= 1/4, where a degree-14 Taylor polynomial of ``phi_3`` is accurate to round-off, then
-    ``phi_2, phi_1, e`` follow from ``phi_{k} = I/k! + Z phi_{k+1}`` and the doubling formula
-    ``phi_k(2Z) = 2^-k (e^Z phi_k(Z) + sum_{j=1..k} phi_j(Z) / (k-j)!)`` (Skaflestad & Wright,
-    Appl. Numer. Math. 59, 2009) undoes the scaling: ~4 matrix products per doubling.
-    """
-    n = Z.shape[0]
-    B, d = _balance(np.asarray(Z, dtype=float))
-    norm = float(np.max(np.sum(np.abs(B), axis=0))) if n else 0.0
-    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
-    A = B / 2.0**s
-    eye = np.eye(n)
-    fact = [1.0]
-    for j in range(1, 20):
-        fact.append(fact[-1] * j)
-    m = 14
-    P3 = eye / fact[m + 3]
-    for j in range(m - 1, -1, -1):
-        P3 = eye / fact[j + 3] + A @ P3
-    P2 = eye / 2.0 + A @ P3
-    P1 = eye + A @ P2
-    E = eye + A @ P1
-    for _ in range(s):
-        E_old, P1_old, P2_old = E, P1, P2
-        P3 = (E_old @ P3 + P1_old / 2.0 + P2_old + P3) / 8.0
-        P2 = (E_old @ P2_old + P1_old + P2_old) / 4.0
-        P1 = (E_old @ P1_old + P1_old) / 2.0
-        E = E_old @ E_old
-    Dl = d[:, None]
-    Dr = 1.0 / d[None, :]
-    return E * Dl * Dr, P1 * Dl * Dr, P2 * Dl * Dr, P3 * Dl * Dr
-
-
-def etd_constants(L: FloatArray, h: float) -> dict[str, FloatArray]:
-    """The ETDRK4 matrices for step ``h`` and linear part ``L``."""
-    _, P1, P2, P3 = phi_functions_fast(h * L)
-    E2, Q1, _, _ = phi_functions_fast(0.5 * h * L)
-    # The propagator multiplies the state every step: from scipy's expm, since the
-    # scaling-and-squaring error of the doubled one (~1e-13) accumulates into energy drift
-    # (see acs/sim/etd.py and tests/model/test_conservation.py).
-    import scipy.linalg as sla
-
-    E = sla.expm(h * L)
-    return {
-        "L": L,
-        "E": E,
-        "E2": E2,
-        "Q": 0.5 * h * Q1,
-        "F1": h * (P1 - 3 * P2 + 4 * P3),
-        "F2": h * (2 * P2 - 4 * P3),
-        "F3": h * (4 * P3 - P2),
-    }
-
-
-def etd2_constants(L: FloatArray, h: float) -> dict[str, FloatArray]:
-    """The ETD2RK matrices for step ``h``."""
-    _, P1, P2, _ = phi_functions_fast(h * L)
-    return {"L": L, "P1": h * P1, "P2": h * P2}
-
-
-def etd2_step(f: ca.Function, nx: int, nw: int) -> ca.Function:
-    """One ETD2RK step (Cox & Matthews 2002, eq. 22)::
-
-    a  = e^{hL} x + h phi1 N(x) = x + h phi1 f(x)          (as h phi1 L = e^{hL} - I)
-    x+ = a + h phi2 (N(a) - N(x)) = a + h phi2 (f(a) - f(x) - L (a - x))
-    """
-    x = ca.MX.sym("x", nx)
-    w = ca.MX.sym("w", nw)
-    c = {k: ca.MX.sym(k, nx, nx) for k in _CONSTS2}
-    fx = f(x, w)
-    a = x + ca.mtimes(c["P1"], fx)
-    x_next = a + ca.mtimes(c["P2"], f(a, w) - fx - ca.mtimes(c["L"], a - x))
-    return ca.Function("etd2_step", [x, w, *c.values()], [x_next])
-
-
-def etd_step(f: ca.Function, nx: int, nw: int) -> ca.Function:
-    """One ETDRK4 step ``(x, w, L, E, E2, Q, F1, F2, F3) -> x+`` as a casadi Function."""
-    x = ca.MX.sym("x", nx)
-    w = ca.MX.sym("w", nw)
-    c = {k: ca.MX.sym(k, nx, nx) for k in _CONSTS}
-
-    def N(y: ca.MX) -> ca.MX:
-        return f(y, w) - ca.mtimes(c["L"], y)
-
-    Nu = N(x)
-    a = ca.mtimes(c["E2"], x) + ca.mtimes(c["Q"], Nu)
-    Na = N(a)
-    b = ca.mtimes(c["E2"], x) + ca.mtimes(c["Q"], Na)
-    Nb = N(b)
-    cc = ca.mtimes(c["E2"], a) + ca.mtimes(c["Q"], 2 * Nb - Nu)
-    Nc = N(cc)
-    x_next = (
-        ca.mtimes(c["E"], x)
-        + ca.mtimes(c["F1"], Nu)
-        + ca.mtimes(c["F2"], Na + Nb)
-        + ca.mtimes(c["F3"], Nc)
-    )
-    return ca.Function("etd_step", [x, w, *c.values()], [x_next])
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -208,9 +100,9 @@ class IntervalIntegrator:
         cache_key: object | None = None,
     ) -> None:
         if method is IntegrationMethod.ETD2RK:
-            self._names, self._step_fn, self._consts_fn = _CONSTS2, etd2_step, etd2_constants
+            self._names, self._step_fn, self._consts_fn = ETD2RK_MATRICES, etd2_step, etd2_constants
         else:
-            self._names, self._step_fn, self._consts_fn = _CONSTS, etd_step, etd_constants
+            self._names, self._step_fn, self._consts_fn = ETDRK4_MATRICES, etd_step, etd_constants
         self.method = method
         self.nx = f.size1_in(0)
         self.nw = f.size1_in(1)

@@ -16,8 +16,9 @@ controller's period):
 
 No Python runs per integrator step; for a linear controller none runs per sample either
 (:mod:`acs.verify.fused`: the same loop as one casadi function over many samples, same
-results to round-off; ``fused=False`` forces this loop). A non-finite state or a body rate beyond the scenario's
-``rate_limit`` stops the run with :class:`SimulationFailure` (time and state in the message).
+results to round-off; ``fused=False`` forces this loop). A non-finite state or a body rate
+beyond the scenario's ``rate_limit`` stops the run with :class:`SimulationFailure` (time
+and state in the message).
 """
 
 from __future__ import annotations

@@ -7,15 +7,15 @@ import scipy.integrate as si
 
 from acs.model.nonlinear import NonlinearPlant
 from acs.sim.dynamics import plant_dynamics
-from acs.sim.etd import ETDRK4, phi_doubling, phi_functions
+from acs.sim.etd import ETDRK4, phi_functions, phi_functions_fast
 from tests.model.conftest_models import seed_sat
 
 
-def test_phi_doubling_matches_augmented_expm():
-    """Scaling-and-doubling against the augmented-matrix exponential, for a non-normal
-    matrix with the spread of a flexible plant (eigenvalues from ~0 to i*1e3, ||Z||_1 = 5e3,
-    14 doublings). Tolerance 1e-9: both algorithms carry round-off growing like
-    eps ||Z|| 2^s; observed 2e-10 (5e-13 on the seed satellite's own Jacobian)."""
+def test_phi_functions_fast_match_augmented_expm():
+    """Balancing, Taylor series and doubling against the augmented-matrix exponential, for a
+    non-normal matrix with the spread of a flexible plant (eigenvalues from ~0 to i*1e3,
+    ||Z||_1 = 5e3, ~14 doublings), at ``Z`` and ``Z/2`` (the ETDRK4 half step). Tolerance
+    1e-9: both algorithms carry round-off growing like eps ||Z|| 2^s."""
     rng = np.random.default_rng(0)
     n = 12
     w = np.logspace(-1, 3, n // 2)
@@ -25,11 +25,9 @@ def test_phi_doubling_matches_augmented_expm():
     T = np.eye(n) + 0.1 * rng.normal(size=(n, n))
     A = T @ A @ np.linalg.inv(T)
     Z = 2.5e-3 * A
-    half, full = phi_doubling(Z)
-    for got, want in zip(full, phi_functions(Z), strict=True):
-        assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
-    for got, want in zip(half, phi_functions(Z / 2), strict=True):
-        assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
+    for Zk in (Z, Z / 2):
+        for got, want in zip(phi_functions_fast(Zk), phi_functions(Zk), strict=True):
+            assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
 
 
 def _seed_run(h: float, T: float):
@@ -41,9 +39,15 @@ def _seed_run(h: float, T: float):
     w = np.zeros(L.nw)
     w[0:3] = [0.2, -0.1, 0.05]
     w[3] = 0.3
-    integ = ETDRK4(dyn.f, dyn.jac, h=h, angle_idx=np.array([L.s.start]),
-                   rate_idx=np.arange(L.u.start, L.u.start + 4), quat_idx=L.quat,
-                   f_graph=dyn.f_graph)
+    integ = ETDRK4(
+        dyn.f,
+        dyn.jac,
+        h=h,
+        angle_idx=np.array([L.s.start]),
+        rate_idx=np.arange(L.u.start, L.u.start + 4),
+        quat_idx=L.quat,
+        f_graph=dyn.f_graph,
+    )
     n = int(round(T / h))
     x = x0
     for _ in range(n // 100):
@@ -57,8 +61,14 @@ def test_etd_agrees_with_dop853():
     group's scale (both methods' errors are far below; the bound allows for the
     quaternion renormalisation of ETD)."""
     plant, dyn, x0, w, x_etd = _seed_run(1e-3, 2.0)
-    sol = si.solve_ivp(lambda t, x: np.array(dyn.f(x, w)).ravel(), (0.0, 2.0), x0,
-                       method="DOP853", rtol=1e-11, atol=1e-13)
+    sol = si.solve_ivp(
+        lambda t, x: np.array(dyn.f(x, w)).ravel(),
+        (0.0, 2.0),
+        x0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-13,
+    )
     x_ref = sol.y[:, -1]
     L = plant.layout
     for sl in (L.quat, L.s, L.u):

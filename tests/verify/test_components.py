@@ -7,9 +7,9 @@ import pytest
 
 from acs.errors import AcsInputError
 from acs.model.attitude import from_rotvec, qconj, qmul, to_rotvec
-from acs.sim.etd import phi_functions
+from acs.sim.etd import phi_functions, phi_functions_fast
 from acs.verify.actuators import ReactionWheels, pyramid_axes
-from acs.verify.integrator import interval_segments, phi_functions_fast
+from acs.verify.integrator import interval_segments
 from acs.verify.metrics import pointing_stats
 from acs.verify.reference import HingeProfile, LvlhReference, SlewProfile, SlewReference
 from acs.verify.sensors import Gyro, SensorModel, SensorSuite, StarTracker
