@@ -10,6 +10,8 @@ import html
 import math
 from collections.abc import Mapping, Sequence
 
+import numpy as np
+
 from acs.review.baseline import Comparison
 from acs.review.review import DesignReview
 
@@ -164,6 +166,47 @@ def _crossings(review: DesignReview) -> str:
                 [c.channel, fmt(p.omega * HZ), f"GM {fmt(p.margin_db)} dB", "", "phase crossing"]
             )
     return _table(["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows)
+
+
+def _poles(review: DesignReview, n: int = 10) -> str:
+    """The least damped closed-loop poles (discrete poles mapped to s = ln z / dt)."""
+    a = review.analysis
+    p = np.asarray(a.stability.poles, complex)
+    if not p.size:
+        return ""
+    s = np.log(p.astype(complex)) / a.dt if a.dt else p
+    s = s[s.imag >= -1e-12]
+    wn = np.abs(s)
+    zeta = np.where(wn > 0, -s.real / np.where(wn > 0, wn, 1.0), 1.0)
+    rows = []
+    for k in np.argsort(zeta)[:n]:
+        rows.append([fmt(wn[k] * HZ), fmt(zeta[k], 3), fmt(abs(p[k]), 8) if a.dt else ""])
+    return (
+        f"<p>The {len(rows)} least damped closed-loop poles (of {len(a.stability.poles)}):</p>"
+        + _table(["natural frequency Hz", "damping ratio", "|z|"], rows, left=0)
+    )
+
+
+def _sensitivity(review: DesignReview) -> str:
+    a = review.analysis
+    rows = []
+    for pa in (a.input, a.output):
+        if pa is None:
+            continue
+        for c in pa.channels:
+            rows.append(
+                [
+                    pa.at.value,
+                    c.channel,
+                    f"{fmt(20 * math.log10(c.sensitivity_peak))} @ {_hz(c.sensitivity_peak_omega)}",
+                    f"{fmt(20 * math.log10(c.complementary_peak))} @ "
+                    f"{_hz(c.complementary_peak_omega)}",
+                    _hz(c.bandwidth),
+                ]
+            )
+    return _table(
+        ["point", "loop", "|S| peak dB @ Hz", "|T| peak dB @ Hz", "bandwidth Hz"], rows, left=2
+    )
 
 
 def _flexible(review: DesignReview) -> str:
@@ -328,6 +371,10 @@ def render_html(
             "<p>Loop-at-a-time (the other loops closed), sampled and delayed as designed; "
             "crossings refined by root finding. GM↓: tolerated gain reduction.</p>",
             _table(MARGIN_HEAD, margin_rows(review), left=2),
+            "<h3>Sensitivity peaks and bandwidth</h3>",
+            _sensitivity(review),
+            "<h3>Closed-loop poles</h3>",
+            _poles(review),
             "<h3>Every crossing at the plant input</h3>",
             _crossings(review),
             "<h2>Flexible modes</h2>",
