@@ -15,6 +15,7 @@ tolerance (the message names the loop, the quantity, old and new values), 2 bad 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -51,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         raise AcsInputError("--baseline takes one design; several designs use their own")
     if args.baseline is not None and args.baseline.suffix.lower() == ".toml":
         raise AcsInputError("--baseline must be a baseline JSON file", where=str(args.baseline))
+    if args.update_baseline and args.no_fly:
+        raise AcsInputError("--update-baseline needs the flights: drop --no-fly")
     for p in args.designs:  # bad input first, before the computation
         load_spec(p, need_requirements=True)
     failed = False
@@ -67,13 +70,11 @@ def run(args: argparse.Namespace) -> int:
             progress=progress_for(path.stem, args.progress),
         )
         if args.update_baseline and args.baseline is not None:
-            chk = type(chk)(**{**chk.__dict__, "baseline": args.baseline})
+            chk = dataclasses.replace(chk, baseline=args.baseline)
         elapsed = time.perf_counter() - t0
         items = list(chk.items)
         note = ""
         if args.update_baseline:
-            if args.no_fly:
-                raise AcsInputError("--update-baseline needs the flights: drop --no-fly")
             written = update_baseline(chk)
             note = f"baseline written: {written}"
             items = [i for i in items if i.name != "baseline"]
