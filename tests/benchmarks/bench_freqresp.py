@@ -26,6 +26,17 @@ keeps each entry's own relative accuracy, while the modal sum carries round-off 
 ``eps ||A||`` of the largest entry into near-cancelling cross-couplings.
 Times are the best of ``--repeat`` runs for the evaluator and of ``--repeat-control`` runs
 for python-control.
+
+Oracle (``--oracle N``, default 10; needs ``mpmath``, skipped with a message without it): at
+``N`` frequencies -- the two ends of the grid and the ones where the evaluator and
+python-control disagree most entrywise -- ``G(jw) = C (jw I - A)^-1 B + D`` of the same float
+``StateSpace`` is solved to ~40 digits: residuals ``B - (jw I - A) X`` in mpmath at 50 digits
+(every float entry exact), corrections from a float LU, iterated until the correction is below
+1e-40 (iterative refinement; validated against a full ``mpmath.lu_solve``). At the first of
+them the second-order form ``(K - w^2 M + j w D) z = B T`` is solved the same way as a check
+(it differs from the float ``A = [[0, I], [-M^-1 K, -M^-1 D]]`` only by the rounding of
+``M^-1 K``). Printed per method: the max relative error of each of the 9 entries over those
+frequencies, and normwise.
 """
 
 from __future__ import annotations
@@ -84,7 +95,7 @@ def best_of(fn, repeat: int) -> tuple[float, object]:
     return best, out
 
 
-def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int) -> dict[str, float]:
+def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -> dict:
     t0 = time.perf_counter()
     lin, _ = linear_model(spacecraft(n_modes), method=Method.ANALYTIC)
     t_lin = time.perf_counter() - t0
@@ -102,7 +113,28 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int) -> dict[str, flo
     Z = np.linalg.solve(S2, np.broadcast_to(so.B[:, :3], (omega.size, *so.B[:, :3].shape)))
     G2 = Z[:, :3, :]
     ct_2 = errors(R, G2)[2]
+    orc = None
+    if n_oracle:
+        scale = np.max(np.abs(R), axis=(1, 2))
+        rel = np.abs(G - R) / np.abs(R)
+        rel[np.abs(R) <= 1e-6 * scale[:, None, None]] = 0.0
+        worst = [int(i) for i in np.argsort(-rel.max(axis=(1, 2)))]
+        idx = [0, omega.size - 1]
+        idx += [i for i in worst if i not in idx][: max(n_oracle - 2, 0)]
+        idx = sorted(idx[:n_oracle])
+        t0 = time.perf_counter()
+        got = oracle(sub, so, omega[idx])
+        if got is not None:
+            O, check = got
+            orc = {
+                "omega": omega[idx],
+                "check_2nd": check,
+                "modal": entry_errors(G[idx], O),
+                "control": entry_errors(R[idx], O),
+                "t": time.perf_counter() - t0,
+            }
     return {
+        "oracle": orc,
         "modes": n_modes,
         "states": sub.nstates,
         "t_linearise": t_lin,
@@ -114,6 +146,82 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int) -> dict[str, flo
         "entry6": entry6,
         "control_vs_2nd": ct_2,
     }
+
+
+def _refine(mats, coefs, rhs: np.ndarray, tol: float = 1e-40, maxit: int = 12):
+    """Solve ``(sum_k coefs[k] mats[k]) X = rhs`` (float ``mats``, ``rhs``; mpmath ``coefs``)
+    by iterative refinement: residual in mpmath (50 digits), correction from a float LU."""
+    import mpmath
+    import scipy.linalg as sla
+
+    mp = mpmath.mp
+    S = sum(complex(c) * M for c, M in zip(coefs, mats, strict=True))
+    lu = sla.lu_factor(S)
+    n, m = rhs.shape
+    rows = [
+        [(np.flatnonzero(M[i]), [mp.mpf(float(v)) for v in M[i][M[i] != 0]]) for i in range(n)]
+        for M in mats
+    ]
+    X = [[mp.mpc(0)] * m for _ in range(n)]
+    bm = [[mp.mpf(float(rhs[i, j])) for j in range(m)] for i in range(n)]
+    for _ in range(maxit):
+        R = np.empty((n, m), complex)
+        for j in range(m):
+            xj = [X[i][j] for i in range(n)]
+            for i in range(n):
+                acc = bm[i][j]
+                for c, rk in zip(coefs, rows, strict=True):
+                    idx, vals = rk[i]
+                    if idx.size:
+                        acc -= c * mp.fdot(vals, [xj[t] for t in idx])
+                R[i, j] = complex(acc)
+        dX = sla.lu_solve(lu, R)
+        X = [[X[i][j] + mp.mpc(dX[i, j].real, dX[i, j].imag) for j in range(m)] for i in range(n)]
+        if np.max(np.abs(dX)) <= tol * max(abs(complex(x)) for row in X for x in row):
+            return X
+    raise RuntimeError("iterative refinement did not converge")
+
+
+def oracle(sub: ct.StateSpace, so, omega: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """``G(j omega)`` of ``sub`` to ~40 digits (rounded to complex128) and the largest entrywise
+    relative difference to the second-order solve at ``omega[0]``; None without mpmath."""
+    try:
+        import mpmath
+    except ImportError:
+        return None
+    mp = mpmath.mp
+    mp.dps = 50
+    A, B, C = (np.asarray(m, dtype=float) for m in (sub.A, sub.B, sub.C))
+    D = np.asarray(sub.D, dtype=float)
+    n, ny, nu = A.shape[0], C.shape[0], B.shape[1]
+    out = np.empty((omega.size, ny, nu), complex)
+    check = np.nan
+    for k, w in enumerate(omega):
+        X = _refine([np.eye(n), A], [mp.mpc(0, w), mp.mpf(-1)], B)
+        G = [
+            [
+                mp.fsum(mp.mpf(float(C[r, i])) * X[i][j] for i in np.flatnonzero(C[r]))
+                + mp.mpf(float(D[r, j]))
+                for j in range(nu)
+            ]
+            for r in range(ny)
+        ]
+        out[k] = [[complex(g) for g in row] for row in G]
+        if k == 0:  # theta = z[:3] of (K - w^2 M + j w D) z = B T
+            Z = _refine(
+                [so.K, so.D, so.M], [mp.mpf(1), mp.mpc(0, w), -(mp.mpf(w) ** 2)], so.B[:, :3]
+            )
+            check = max(
+                float(abs(Z[r][j] - G[r][j]) / abs(G[r][j])) for r in range(3) for j in range(3)
+            )
+    return out, check
+
+
+def entry_errors(G: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, float]:
+    """Max over frequencies of each entry's relative error, and the normwise one."""
+    rel = np.abs(G - R) / np.abs(R)
+    normwise = np.max(np.abs(G - R), axis=(1, 2)) / np.max(np.abs(R), axis=(1, 2))
+    return rel.max(axis=0), float(normwise.max())
 
 
 def errors(G: np.ndarray, R: np.ndarray) -> tuple[float, float, float]:
@@ -134,6 +242,7 @@ def main() -> None:
     ap.add_argument("--n-freq", type=int, default=1000)
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--repeat-control", type=int, default=3)
+    ap.add_argument("--oracle", type=int, default=10, help="oracle frequencies (0: none)")
     args = ap.parse_args()
     try:
         import slycot  # noqa: F401
@@ -152,8 +261,10 @@ def main() -> None:
         f"{'entry>1e-3':>10} {'entry>1e-6':>10} {'ctrl-2nd':>9}"
     )
     print(head)
+    oracles = []
     for n in args.modes:
-        r = run(n, args.n_freq, args.repeat, args.repeat_control)
+        r = run(n, args.n_freq, args.repeat, args.repeat_control, args.oracle)
+        oracles.append((n, r["oracle"]))
         print(
             f"{r['modes']:>5} {r['states']:>6} {r['t_linearise']:>9.2f}s "
             f"{r['t_build'] * 1e3:>8.1f}ms {r['t_eval'] * 1e3:>9.2f}ms "
@@ -163,6 +274,24 @@ def main() -> None:
             f"{r['control_vs_2nd']:>9.1e}",
             flush=True,
         )
+    if not args.oracle:
+        return
+    try:
+        import mpmath  # noqa: F401
+    except ImportError:
+        print("oracle skipped: mpmath is not installed (pip install mpmath)")
+        return
+    fmt = {"float": lambda v: f"{v:.1e}"}
+    for n, o in oracles:
+        freqs = ", ".join(f"{w:.4g}" for w in o["omega"])
+        print(
+            f"\noracle, {n} modes: mpmath (50 digits) at w = {freqs} rad/s ({o['t']:.0f}s); "
+            f"second-order vs first-order oracle at w = {o['omega'][0]:.4g}: {o['check_2nd']:.1e}"
+        )
+        for name in ("modal", "control"):
+            E, nw = o[name]
+            rows = np.array2string(E, formatter=fmt).replace("\n", "")
+            print(f"  {name:>8}: normwise {nw:.1e}; per entry (max over w) {rows}")
 
 
 if __name__ == "__main__":
