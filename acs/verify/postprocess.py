@@ -156,7 +156,7 @@ def loop_record(sched, sens, meas_names: tuple[str, ...], **arrays: FloatArray) 
     return RunRecord(
         t=t,
         dt=float(t[1] - t[0]) if n else 0.0,
-        gyro_bias=np.array([sens.gyro_bias(k) for k in range(n + 1)]),
+        gyro_bias=sens.gyro_biases(n + 1),
         q_ref=sched.ref.q,
         omega_ref=sched.ref.omega,
         meas_names=meas_names,

@@ -170,8 +170,9 @@ class SensorModel:
             return omega
         return (1.0 + gy.scale_factor) * omega + self._bias[k] + self._arw[k]
 
-    def gyro_bias(self, k: int) -> FloatArray:
-        return np.zeros(3) if self.suite.gyro is None else self._bias[k]
+    def gyro_biases(self, n: int) -> FloatArray:
+        """The gyro bias at samples ``0 .. n-1``, shape (n, 3)."""
+        return np.zeros((n, 3)) if self.suite.gyro is None else self._bias[:n].copy()
 
     def encoder(self, k: int, phi: FloatArray) -> FloatArray:
         enc = self.suite.encoder

@@ -5,9 +5,10 @@ kept: 72 plant states + 4 wheel momenta), the bundled 30 deg slew scenario (4-wh
 with friction, PD with feedforward at 10 Hz) stretched to ``--duration`` s (slew 5-95 s,
 then hold). Timed in the same run:
 
-* the verification engine (ETDRK4, one casadi call per 0.1 s sample), with the interval
-  function in casadi's virtual machine and compiled to C (cached build, timed separately),
-  and the ETD2RK option (compiled);
+* the verification engine (ETDRK4, one step per 0.1 s sample; the PD law is linear, so the
+  fused loop runs: 50 samples per casadi call), in casadi's virtual machine and compiled to
+  C (cached build, timed separately), and the ETD2RK option (compiled); each the median
+  wall time of ``--repeat`` runs (the machine is shared: medians, and the load is printed);
 * the reference loop: the same closed loop (same controller, sensors, allocation, friction
   and drive loops: :class:`acs.verify.integrator.SolveIvpIntegrator`) with
   ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6, atol 1e-9) per sample, over
@@ -40,11 +41,15 @@ from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_lo
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def run(sc, scn, ctrl, **integ):  # noqa: ANN001, ANN003, ANN201
+def run(sc, scn, ctrl, *, repeat: int = 1, **integ):  # noqa: ANN001, ANN003, ANN201
+    """``(result, wall time)``; with ``repeat`` the median wall time of that many runs."""
     s = dataclasses.replace(scn, integrator=IntegratorSettings(**integ))
-    t0 = time.perf_counter()
-    res = simulate_closed_loop(sc, s, ctrl)
-    return res, time.perf_counter() - t0
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = simulate_closed_loop(sc, s, ctrl)
+        walls.append(time.perf_counter() - t0)
+    return res, float(np.median(walls))
 
 
 def pointing(res) -> np.ndarray:  # noqa: ANN001
@@ -57,6 +62,9 @@ def main() -> None:
     ap.add_argument("--ref-duration", type=float, default=100.0)
     ap.add_argument("--full-ref", action="store_true", help="reference over --duration too")
     ap.add_argument("--no-tight", action="store_true", help="skip the tight accuracy run")
+    ap.add_argument(
+        "--repeat", type=int, default=5, help="engine runs per configuration (median reported)"
+    )
     args = ap.parse_args()
     load0 = os.getloadavg()
     sc = load_model(ROOT / "models" / "seed_sat.toml")
@@ -83,7 +91,9 @@ def main() -> None:
     )
     n = int(round(args.duration / 0.1))
 
-    res_mx, w_mx = run(sc, scn, ctrl)
+    rep = max(1, args.repeat)
+    run(sc, dataclasses.replace(scn, duration=0.2), ctrl)  # one-off graph building
+    res_mx, w_mx = run(sc, scn, ctrl, repeat=rep)
     print(
         f"engine (casadi VM)      {args.duration:g} s in {w_mx:7.2f} s: "
         f"{args.duration / w_mx:7.0f}x real time, {1e6 * w_mx / n:6.0f} us/sample, "
@@ -92,7 +102,7 @@ def main() -> None:
     t0 = time.perf_counter()
     _, w_first = run(sc, dataclasses.replace(scn, duration=0.2), ctrl, compile=True)
     build = time.perf_counter() - t0
-    res_c, w_c = run(sc, scn, ctrl, compile=True)
+    res_c, w_c = run(sc, scn, ctrl, compile=True, repeat=rep)
     print(
         f"engine (compiled C)     {args.duration:g} s in {w_c:7.2f} s: "
         f"{args.duration / w_c:7.0f}x real time, {1e6 * w_c / n:6.0f} us/sample "
@@ -107,7 +117,7 @@ def main() -> None:
         compile=True,
         method=IntegrationMethod.ETD2RK,
     )  # build / load the compiled ETD2RK interval
-    res_2, w_2 = run(sc, scn, ctrl, compile=True, method=IntegrationMethod.ETD2RK)
+    res_2, w_2 = run(sc, scn, ctrl, compile=True, method=IntegrationMethod.ETD2RK, repeat=rep)
     print(
         f"engine ETD2RK (C)       {args.duration:g} s in {w_2:7.2f} s: "
         f"{args.duration / w_2:7.0f}x real time, {1e6 * w_2 / n:6.0f} us/sample; max pointing "
@@ -175,7 +185,7 @@ def main() -> None:
         dt=0.1,
         feedforward=True,
     )
-    res_n, w_n = run(sc, nadir, ctrl_n)
+    res_n, w_n = run(sc, nadir, ctrl_n, repeat=rep)
     print(
         f"nadir + GG + array drive + sensor noise, {args.duration:g} s: {w_n:.2f} s, "
         f"{args.duration / w_n:.0f}x real time, {res_n.info['relinearisations']} "
