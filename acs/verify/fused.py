@@ -26,6 +26,7 @@ integrator steps.
 from __future__ import annotations
 
 import hashlib
+import pickle
 from collections.abc import Callable
 
 import casadi as ca
@@ -170,7 +171,7 @@ def fly_fused(
     R = 0 if lat_idx is None else _history_length(n_steps, lat_idx)
     S = _Layout(x=nx, xc=nc, wp=nwa, qh=4, ring=4 * R)
     P = _Layout(
-        qr=4, wr=3, ar=3, stq=4, stn=1, gb=3, ga=3, enc=nh, dist=3 * n_steps,
+        qr=4, wr=3, ar=3, stq=4, stn=1, sf=3, gb=3, ga=3, enc=nh, dist=3 * n_steps,
         rate=nd * n_steps, pcn=nd, e0=R, e1=R, lw=1 if R else 0,
     )  # fmt: skip
     O = _Layout(s=S.n, y=nm, T=3, H=nh, sat=2, wn=nwa)
@@ -180,7 +181,7 @@ def fly_fused(
         plant,
         integ.function.name(),
         integ.compiled,
-        repr(actuators),
+        pickle.dumps(actuators),  # exact parameters (repr rounds)
         (st is not None, gy is not None, enc is not None),
         (R, nc, C.shape[0], n_prev, CHUNK),
         tuple(meas_names),
@@ -201,6 +202,7 @@ def fly_fused(
     Pm[rows, P.off["stq"]] = tables["st_q"] if st is not None else [1.0, 0.0, 0.0, 0.0]
     Pm[rows, P.off["stn"].start] = (np.arange(n + 1) % sens.every) == 0
     if gy is not None:
+        Pm[rows, P.off["sf"]] = 1.0 + gy.scale_factor  # an input: no rebuild per gyro
         Pm[rows, P.off["gb"]] = tables["bias"]
         Pm[rows, P.off["ga"]] = tables["arw"]
     if enc is not None and nh:
@@ -357,7 +359,7 @@ def _front(PL, AL, S, P, actuators, has_st, gy, has_enc, plant, n_prev, n_steps,
         q_meas = q_del
     u0, s0 = PL.u.start, PL.s.start
     om = x[u0 : u0 + 3]
-    w_meas = (1.0 + ca.DM(gy.scale_factor)) * om + pv["gb"] + pv["ga"] if gy is not None else om
+    w_meas = pv["sf"] * om + pv["gb"] + pv["ga"] if gy is not None else om
     phi = x[s0 : s0 + nh]
     phi_meas = phi + pv["enc"] if has_enc and nh else phi
     phi_nom = [ca.SX(a.phi_ref) for a in plant.sc.hinged]

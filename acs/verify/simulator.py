@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pickle
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -212,7 +213,7 @@ def simulate_closed_loop(
             f_graph=cl.f_graph,
             compile=settings.compile,
             method=settings.method,
-            cache_key=(plant, repr(actuators), segments, settings.method),
+            cache_key=(plant, pickle.dumps(actuators), segments, settings.method),
         )
     sched = _schedule(sc, scenario, integ, dt, tuple(PL.hinge_names[i] for i in AL.drive_hinges))
     x = _initial_state(plant, cl, scenario, sched, actuators)

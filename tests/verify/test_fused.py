@@ -94,6 +94,26 @@ def test_fused_equals_per_sample(seed_sat, name, duration, delay) -> None:
     _compare(a, b)
 
 
+def test_fused_cache_follows_the_hardware(seed_sat) -> None:
+    """The chunk function is cached per configuration: a second run with another gyro scale
+    factor and other wheel limits must not reuse the first one's numbers."""
+    scn = load_scenario(SCENARIOS / "hold_disturbance.toml", orbit=seed_sat.orbit)
+    scn = dataclasses.replace(scn, duration=5.0)
+    ctrl = _pd(seed_sat, scn)
+    first = simulate_closed_loop(seed_sat, scn, ctrl)
+    gyro = dataclasses.replace(scn.sensors.gyro, scale_factor=np.array([3e-3, -2e-3, 1e-3]))
+    wheels = dataclasses.replace(scn.actuators.wheels, torque_limit=0.2 * (1 + 1e-12))
+    scn2 = dataclasses.replace(
+        scn,
+        sensors=dataclasses.replace(scn.sensors, gyro=gyro),
+        actuators=dataclasses.replace(scn.actuators, torque=wheels),
+    )
+    a = simulate_closed_loop(seed_sat, scn2, ctrl, fused=False)
+    b = simulate_closed_loop(seed_sat, scn2, ctrl)
+    _compare(a, b)
+    assert np.abs(b.columns("meas_omega_") - first.columns("meas_omega_")).max() > 0
+
+
 def test_fused_dynamic_controller_ideal_torque_limit(seed_sat, seed_inertia) -> None:
     # Controller states, ideal torque with a limit that saturates, a full-sample delay.
     scn = Scenario(
