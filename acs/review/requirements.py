@@ -132,43 +132,24 @@ def _result(
     r: Requirement, items: Sequence[ItemValue], *, context: str, why: str = ""
 ) -> RequirementResult:
     vals = [(i.value, i) for i in items if i.value is not None]
+    value: float | None = None
     if items and not vals:  # e.g. every mode phase-stabilised: verdicts without a number
         passed = all(i.passed for i in items)
-        pick_ = next((i for i in items if not i.passed), items[0])
-        return RequirementResult(
-            id=r.id,
-            quantity=r.quantity.key,
-            sense=r.sense,
-            limit=r.limit,
-            unit=UNITS[r.quantity],
-            context=context,
-            value=None,
-            worst=pick_.item,
-            passed=passed,
-            message=f"{r.id}: {'met' if passed else 'not met'} ({pick_.item}: {pick_.note})",
-            items=tuple(items),
-            description=r.description,
-        )
-    if not vals:
-        return RequirementResult(
-            id=r.id,
-            quantity=r.quantity.key,
-            sense=r.sense,
-            limit=r.limit,
-            unit=UNITS[r.quantity],
-            context=context,
-            value=None,
-            worst="",
-            passed=False,
-            message=_verdict(r, None, "", False, why or "not evaluated"),
-            items=tuple(items),
-            description=r.description,
-        )
-    pick = min if r.sense == "min" else max
-    value, worst = pick(vals, key=lambda p: p[0])
-    passed = all(i.passed for i in items)
-    if passed is False and worst.passed:  # an item failing on another criterion decides
-        worst = next(i for i in items if not i.passed)
+        decisive = next((i for i in items if not i.passed), items[0])
+        worst = decisive.item
+        verdict = "met" if passed else "not met"
+        message = f"{r.id}: {verdict} ({decisive.item}: {decisive.note})"
+    elif not vals:
+        passed, worst = False, ""
+        message = _verdict(r, None, "", False, why or "not evaluated")
+    else:
+        pick = min if r.sense == "min" else max
+        value, decisive = pick(vals, key=lambda p: p[0])
+        passed = all(i.passed for i in items)
+        if not passed and decisive.passed:  # an item failing on another criterion decides
+            decisive = next(i for i in items if not i.passed)
+        worst = decisive.item
+        message = _verdict(r, value, worst, passed, why or decisive.note)
     return RequirementResult(
         id=r.id,
         quantity=r.quantity.key,
@@ -177,9 +158,9 @@ def _result(
         unit=UNITS[r.quantity],
         context=context,
         value=value,
-        worst=worst.item,
+        worst=worst,
         passed=passed,
-        message=_verdict(r, value, worst.item, passed, why or worst.note),
+        message=message,
         items=tuple(items),
         description=r.description,
     )

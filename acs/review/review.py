@@ -250,6 +250,27 @@ def _step(
     )
 
 
+def fly(
+    spec: DesignSpec,
+    sc: Spacecraft,
+    scenario: Scenario,
+    *,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Fly ``scenario`` with the design's controller, hardware and delay (the scenario's
+    where the design has none; a scenario's own ``[controller]`` is ignored)."""
+    scn = dataclasses.replace(scenario, controller=None)
+    return simulate_closed_loop(
+        sc,
+        scn,
+        spec.build_controller(sc),
+        actuators=spec.actuators or scn.actuators,
+        sensors=spec.sensors or scn.sensors,
+        delay=spec.delay if scn.delay is None else scn.delay,
+        progress=progress,
+    )
+
+
 def review_design(
     spec: DesignSpec,
     sc: Spacecraft,
@@ -334,16 +355,12 @@ def review_design(
     flights = []
     if s.fly:
         for k, scn in enumerate(scenarios):
-            scn = dataclasses.replace(scn, controller=None)
             tf = time.perf_counter()
             try:
-                res = simulate_closed_loop(
+                res = fly(
+                    spec,
                     sc,
                     scn,
-                    spec.build_controller(sc),
-                    actuators=spec.actuators or scn.actuators,
-                    sensors=spec.sensors or scn.sensors,
-                    delay=spec.delay if scn.delay is None else scn.delay,
                     progress=lambda f, k=k: say(
                         f"fly {scenarios[k].name}", 0.65 + 0.3 * (k + f) / len(scenarios)
                     ),
@@ -398,5 +415,6 @@ __all__ = [
     "Flight",
     "ReviewSettings",
     "StabilityCheck",
+    "fly",
     "review_design",
 ]

@@ -7,7 +7,6 @@ requirement of the design checked against the run's metrics) is marked ``slow``.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from pathlib import Path
 
@@ -18,9 +17,9 @@ from acs.design.spec import DesignSpec, Quantity, Requirement
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario, parse_scenario
+from acs.review import review
 from acs.review.requirements import scenario_value
 from acs.verify.result import SimulationResult
-from acs.verify.simulator import simulate_closed_loop
 
 from .conftest import DESIGNS
 
@@ -30,15 +29,7 @@ DEG = math.pi / 180
 def fly(spec: DesignSpec, scenario_path: Path | None = None, scenario=None) -> SimulationResult:  # noqa: ANN001
     sc = load_model(spec.model_path)
     scn = scenario if scenario is not None else load_scenario(scenario_path, orbit=sc.orbit)
-    scn = dataclasses.replace(scn, controller=None)
-    return simulate_closed_loop(
-        sc,
-        scn,
-        spec.build_controller(sc),
-        actuators=spec.actuators or scn.actuators,
-        sensors=spec.sensors or scn.sensors,
-        delay=spec.delay if scn.delay is None else scn.delay,
-    )
+    return review.fly(spec, sc, scn)
 
 
 def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:
@@ -66,6 +57,7 @@ def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:
         if r.scenario == "slew_30deg":
             v = scenario_value(r, res)
             assert (v >= r.limit) if r.sense == "min" else (v <= r.limit), (r.id, v)
+
     # A requirement's own settling band is applied to the flight data; at the scenario's
     # band (0.05 deg) it reproduces the engine's metric, a tighter band takes longer.
     def settle(band: float) -> float:
