@@ -146,6 +146,28 @@ BAD = [
         {"[actuators.wheels]": "[actuators.wheelz]"},
         "actuators: unknown key 'wheelz' \\(did you mean 'wheels'",
     ),
+    (
+        "seed_pd_notch.toml",
+        {
+            'quantity = "modulus_margin"\nmin = 0.5': 'quantity = "modulus_margin"\nmin = 0.5\nphase_margin_deg = 30.0'
+        },
+        "phase_margin_deg applies to flexible_attenuation_db",
+    ),
+    (
+        "seed_pd_notch.toml",
+        {"[[requirement]]": "[check]\nbaselin = 'x.json'\n\n[[requirement]]"},
+        "did you mean 'baseline'",
+    ),
+    (
+        "seed_pd_notch.toml",
+        {"[[requirement]]": "[check.tolerances]\nphase_margin = 2.0\n\n[[requirement]]"},
+        "did you mean 'phase_margin_deg'",
+    ),
+    (
+        "seed_pd_notch.toml",
+        {"[[requirement]]": "[check.tolerances]\nphase_margin_deg = -2.0\n\n[[requirement]]"},
+        "must be >= 0",
+    ),
 ]
 
 
