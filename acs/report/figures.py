@@ -117,13 +117,13 @@ def review_figures(review: DesignReview) -> list[ReportFigure]:
         out.append(
             ReportFigure(
                 "margins_vs_hinge",
-                f"Margins versus the {review.sweep_appendage} hinge angle",
+                f"Margins versus the hinge angle ({', '.join(review.sweep_hinges)})",
                 "Controller fixed, plant relinearised at each angle (the array turns once per "
                 "orbit); the worst case circled, unstable points crossed.",
                 plot_margin_sweep(
                     review.sweep,
                     scale=180.0 / np.pi,
-                    xlabel=f"{review.sweep_appendage} angle (deg)",
+                    xlabel="hinge angle (deg)",
                 ),
             )
         )

@@ -276,6 +276,33 @@ def _flights(review: DesignReview) -> str:
     )
 
 
+#: Sweep summary keys compared with loop requirements (worst loop at the plant input).
+SWEEP_LIMITS = {
+    "input.gain_margin_db": "gain_margin_db",
+    "input.gain_reduction_margin_db": "gain_margin_db",
+    "input.phase_margin_deg": "phase_margin_deg",
+    "input.modulus_margin": "modulus_margin",
+    "input.delay_margin_s": "delay_margin_s",
+}
+
+
+def _sweep_table(review: DesignReview, sweep, where) -> str:  # noqa: ANN001
+    """Worst case of every quantity over a sweep, against the loop requirements' limits."""
+    limits: dict[str, float] = {}
+    for r in review.spec.requirements:
+        if r.quantity.context == "loop" and "mimo" not in r.loops:
+            limits[r.quantity.key] = max(r.limit, limits.get(r.quantity.key, -math.inf))
+    rows = []
+    for w in sweep.worst:
+        q = SWEEP_LIMITS.get(w.quantity)
+        lim = limits.get(q) if q else None
+        verdict = "" if lim is None else ("PASS" if w.value >= lim else "FAIL")
+        rows.append(
+            [w.quantity, fmt(w.value), where(w.at), "" if lim is None else f"≥ {lim:g}", verdict]
+        )
+    return _table(["quantity (worst case)", "value", "at", "requirement", "verdict"], rows)
+
+
 def _dispersion(review: DesignReview) -> str:
     sw = review.dispersion
     assert sw is not None
@@ -395,17 +422,20 @@ def render_html(
             else "",
         ]
     if review.sweep is not None:
-        rows = [
-            [w.quantity, fmt(w.value), ", ".join(f"{math.degrees(x):.0f}°" for x in w.at)]
-            for w in review.sweep.worst
-        ]
         out += [
-            f"<h2>Margins versus the {e(str(review.sweep_appendage))} hinge angle</h2>",
-            f"<p>{len(review.sweep.points)} angles; {len(review.sweep.unstable)} unstable.</p>",
-            _table(["quantity (worst case)", "value", "at"], rows),
+            f"<h2>Margins versus the hinge angle ({e(', '.join(review.sweep_hinges))})</h2>",
+            f"<p>{len(review.sweep.points)} angles, every hinge at the same angle, plant "
+            f"relinearised, controller fixed; {len(review.sweep.unstable)} unstable. The "
+            "requirements hold at the design's operating point; where a worst case here "
+            "falls below a loop requirement's limit it is marked.</p>",
+            _sweep_table(review, review.sweep, lambda at: f"{math.degrees(at[0]):.0f}°"),
         ]
     if review.dispersion is not None:
-        out += ["<h2>Modal dispersion sweep</h2>", _dispersion(review)]
+        out += [
+            "<h2>Modal dispersion sweep</h2>",
+            _dispersion(review),
+            _sweep_table(review, review.dispersion, lambda at: f"×{at[0]:g}, ×{at[1]:g}"),
+        ]
     if review.flights:
         out += ["<h2>Nonlinear flights</h2>", _flights(review)]
     out.append("<h2>Figures</h2>")

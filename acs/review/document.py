@@ -38,7 +38,7 @@ def review_document(
     sweep = None
     if review.sweep is not None:
         sweep = {
-            "appendage": review.sweep_appendage,
+            "hinges": list(review.sweep_hinges),
             "points": to_builtin(review.sweep.points),
             "worst": to_builtin(review.sweep.worst),
         }

@@ -9,8 +9,8 @@
 2. analyses the same controller on the **full linear model** (every mode of every
    appendage kept; loop broken at the plant input): the spillover check — its closed loop
    must be stable;
-3. sweeps the margins at the plant input over the angle of the first hinged appendage
-   (the array turns once per orbit; every 45 deg by default) and over a grid of modal
+3. sweeps the margins at the plant input over the hinge angle, every hinged appendage at
+   the same angle (the arrays turn once per orbit; every 45 deg by default) and over a grid of modal
    frequency/damping dispersions (all cantilever frequencies x0.8..1.2, damping x1 and
    x0.5), controller fixed, worst cases named;
 4. compares the linear and the nonlinear response to a small attitude step (ideal torque,
@@ -80,7 +80,7 @@ class ReviewSettings:
     Attributes
     ----------
     full_model : analyse the controller on the untruncated linear model too.
-    hinge_sweep_deg : hinge angles of the sweep (deg; empty: no sweep).
+    hinge_sweep_deg : hinge angles of the sweep (deg, every hinge at once; empty: no sweep).
     dispersion_sweep : ``(freq_scale, zeta_scale)`` points of the modal-dispersion sweep
         (every appendage's cantilever frequencies and damping scaled together; empty: none).
     step_deg : amplitude of the linear/nonlinear step comparison (0: none).
@@ -129,7 +129,7 @@ class DesignReview:
     flexible: Mapping[float, tuple[ModeStabilisation, ...]]
     full: LoopAnalysis | None
     sweep: SweepResult | None
-    sweep_appendage: str | None
+    sweep_hinges: tuple[str, ...]
     dispersion: SweepResult | None
     step: StepComparison | None
     flights: tuple[Flight, ...]
@@ -317,18 +317,18 @@ def review_design(
         )
         checks.append(_stability("stable-full-model", "full linear model", full))
     mark("full model", 0.45)
-    sweep, app = None, None
-    hinged = [ap.name for ap in sc.appendages if ap.hinged]
+    sweep = None
+    hinged = tuple(ap.name for ap in sc.appendages if ap.hinged)
     if s.hinge_sweep_deg and hinged and a.stability.stable:
-        app = hinged[0]
+        # every hinge at the same angle: the arrays of one drive axis turn together
 
         def build(angle: float) -> FeedbackLoop:
-            return _loop(d, d.loop_plant_at(sc, hinge_angles={app: angle}))
+            return _loop(d, d.loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle)))
 
         sweep = margin_sweep(
             build,
             np.radians(s.hinge_sweep_deg),
-            parameters=(f"{app}_angle_rad",),
+            parameters=("hinge_angle_rad",),
             settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
         )
     mark("hinge sweep", 0.55)
@@ -400,7 +400,7 @@ def review_design(
         flexible=flexible,
         full=full,
         sweep=sweep,
-        sweep_appendage=app,
+        sweep_hinges=hinged if sweep is not None else (),
         dispersion=dispersion,
         step=step,
         flights=tuple(flights),
