@@ -53,7 +53,7 @@ def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
 
 
 #: What ``acs check`` computes: no sweeps, no step comparison (report-only sections).
-CHECK_SETTINGS = ReviewSettings(hinge_sweep_deg=(), dispersion_sweep=(), step_deg=0.0)
+CHECK_SETTINGS = ReviewSettings(hinge_sweep=False, dispersion_sweep=(), step_deg=0.0)
 
 
 def review_file(

@@ -30,6 +30,7 @@ REQUIREMENT_KEYS = (
     "window_s",
     "after_s",
     "phase_margin_deg",
+    "over",
 )
 
 
@@ -79,6 +80,12 @@ def parse_requirement(entry: object, k: int, where: str) -> Requirement:
             "phase_margin_deg applies to flexible_attenuation_db with "
             "stabilisation = 'gain_or_phase' only"
         )
+    if t.has("over"):
+        params["over"] = t.string("over", choices=("hinge_angles",))
+        if qty.context != "loop" or qty is Quantity.FLEXIBLE_ATTENUATION_DB:
+            raise t.error(
+                "over = 'hinge_angles' applies to gain, phase, modulus, delay and disk margins"
+            )
     if t.has("metric"):
         params["metric"] = t.string("metric", choices=("peak", "rms", "ape", "rpe", "final"))
     if t.has("signal"):

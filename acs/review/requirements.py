@@ -27,6 +27,10 @@ phase-stabilised with every local 0 dB crossing's ``|PM|`` >= ``phase_margin_deg
 is covered by the rigid-body margins (reported as such). The value is the smallest
 attenuation of the gain-stabilised modes.
 
+``over = "hinge_angles"`` (gain, phase, modulus, delay and disk margins): the requirement
+must hold at the design's operating point and at every angle of the hinge sweep (every hinged
+appendage at once, controller fixed); the worst item is named with its angle.
+
 Scenario requirements read :class:`acs.verify.result.Metrics` of the named scenario's flight.
 An unstable closed loop fails every loop requirement (no margins are reported for it); a
 failed flight fails its scenario's requirements.
@@ -238,10 +242,12 @@ def evaluate_loop_requirement(
     r: Requirement,
     analysis: LoopAnalysis,
     flexible: Mapping[float, Sequence[ModeStabilisation]] | None = None,
+    over: Sequence[tuple[str, LoopAnalysis]] | None = None,
 ) -> RequirementResult:
     """Evaluate a loop requirement (module docstring). ``flexible`` maps a frequency
     dispersion to the per-mode assessment at that dispersion (default: ``analysis.flexible``
-    whatever its dispersion)."""
+    whatever its dispersion). ``over``: further (label, analysis) points — the hinge sweep
+    of an ``over = "hinge_angles"`` requirement — whose loops count as items too."""
     if r.quantity.context != "loop":
         raise AcsInputError(f"requirement {r.id!r}: {r.quantity.key} is not a loop requirement")
     if not analysis.stability.stable:
@@ -259,6 +265,16 @@ def evaluate_loop_requirement(
     for loop in r.loops:
         v = _channel_value(r, analysis, loop)
         items.append(ItemValue(item=loop, value=v, passed=_ok(v, r)))
+    if over is not None:
+        context = "loop over the hinge angle"
+        for label, a in over:
+            if not a.stability.stable:
+                items.append(ItemValue(item=label, value=None, passed=False, note="unstable"))
+                continue
+            for loop in r.loops:
+                v = _channel_value(r, a, loop)
+                items.append(ItemValue(item=f"{loop} at {label}", value=v, passed=_ok(v, r)))
+        return _result(r, items, context=context)
     return _result(r, items, context="loop")
 
 

@@ -80,7 +80,9 @@ class ReviewSettings:
     Attributes
     ----------
     full_model : analyse the controller on the untruncated linear model too.
-    hinge_sweep_deg : hinge angles of the sweep (deg, every hinge at once; empty: no sweep).
+    hinge_sweep : sweep the hinge angle for the report (it is computed anyway when a
+        requirement has ``over = "hinge_angles"``).
+    hinge_sweep_deg : hinge angles of the sweep (deg, every hinge at once).
     dispersion_sweep : ``(freq_scale, zeta_scale)`` points of the modal-dispersion sweep
         (every appendage's cantilever frequencies and damping scaled together; empty: none).
     step_deg : amplitude of the linear/nonlinear step comparison (0: none).
@@ -89,6 +91,7 @@ class ReviewSettings:
     """
 
     full_model: bool = True
+    hinge_sweep: bool = True
     hinge_sweep_deg: tuple[float, ...] = tuple(float(a) for a in range(-180, 180, 45))
     dispersion_sweep: tuple[tuple[float, float], ...] = tuple(
         (f, z) for f in (0.8, 0.9, 1.1, 1.2) for z in (1.0, 0.5)
@@ -319,7 +322,12 @@ def review_design(
     mark("full model", 0.45)
     sweep = None
     hinged = tuple(ap.name for ap in sc.appendages if ap.hinged)
-    if s.hinge_sweep_deg and hinged and a.stability.stable:
+    over = [r for r in spec.requirements if r.params.get("over") == "hinge_angles"]
+    if over and not hinged:
+        raise AcsInputError(
+            f"requirement {over[0].id!r}: over = 'hinge_angles', but the model has no hinge"
+        )
+    if (s.hinge_sweep or over) and s.hinge_sweep_deg and hinged and a.stability.stable:
         # every hinge at the same angle: the arrays of one drive axis turn together
 
         def build(angle: float) -> FeedbackLoop:
@@ -330,6 +338,7 @@ def review_design(
             np.radians(s.hinge_sweep_deg),
             parameters=("hinge_angle_rad",),
             settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+            keep_analyses=bool(over),
         )
     mark("hinge sweep", 0.55)
     dispersion = None
@@ -382,7 +391,13 @@ def review_design(
     results = []
     for r in spec.requirements:
         if r.quantity.context == "loop":
-            results.append(evaluate_loop_requirement(r, a, flexible))
+            points = None
+            if r.params.get("over") == "hinge_angles" and sweep is not None:
+                points = [
+                    (f"{math.degrees(p.values[0]):.0f} deg", an)
+                    for p, an in zip(sweep.points, sweep.analyses, strict=True)
+                ]
+            results.append(evaluate_loop_requirement(r, a, flexible, over=points))
         elif r.scenario in flown:
             f = flown[r.scenario]
             results.append(evaluate_scenario_requirement(r, f.result, f.failure))

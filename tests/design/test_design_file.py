@@ -149,7 +149,9 @@ BAD = [
     (
         "seed_pd_notch.toml",
         {
-            'quantity = "modulus_margin"\nmin = 0.5': 'quantity = "modulus_margin"\nmin = 0.5\nphase_margin_deg = 30.0'
+            'quantity = "modulus_margin"\nmin = 0.5': (
+                'quantity = "modulus_margin"\nmin = 0.5\nphase_margin_deg = 30.0'
+            )
         },
         "phase_margin_deg applies to flexible_attenuation_db",
     ),
@@ -167,6 +169,24 @@ BAD = [
         "seed_pd_notch.toml",
         {"[[requirement]]": "[check.tolerances]\nphase_margin_deg = -2.0\n\n[[requirement]]"},
         "must be >= 0",
+    ),
+    (
+        "seed_pd_notch.toml",
+        {
+            'quantity = "modulus_margin"\nmin = 0.5': (
+                'quantity = "modulus_margin"\nmin = 0.5\nover = "hinge"'
+            )
+        },
+        "over must be one of 'hinge_angles', got 'hinge'",
+    ),
+    (
+        "seed_pd_notch.toml",
+        {
+            'quantity = "settling_time_s"\nmax = 60.0': (
+                'quantity = "settling_time_s"\nmax = 60.0\nover = "hinge_angles"'
+            )
+        },
+        "over = 'hinge_angles' applies to gain, phase",
     ),
 ]
 

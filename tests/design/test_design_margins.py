@@ -15,7 +15,7 @@ from acs.review.review import ReviewSettings, review_design
 
 DESIGNS = sorted((Path(__file__).resolve().parents[2] / "designs").glob("*.toml"))
 LOOP_ONLY = ReviewSettings(
-    full_model=False, hinge_sweep_deg=(), dispersion_sweep=(), step_deg=0.0, fly=False
+    full_model=False, hinge_sweep=False, dispersion_sweep=(), step_deg=0.0, fly=False
 )
 
 

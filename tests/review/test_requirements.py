@@ -120,3 +120,18 @@ def test_flexible_rule_gain_versus_gain_or_phase() -> None:
     )
     res = evaluate_loop_requirement(bad, a, flex)
     assert not res.passed and "phase-stabilised" in res.message
+
+
+def test_over_hinge_angles_takes_the_worst_point(rigid) -> None:  # noqa: ANN001
+    """Sweep points count as items: the worst loop at the worst point decides, named."""
+    stiff = analyse_loop(three_axis(kp=(4.0, 8.0, 6.0)), settings=AnalysisSettings(flexible=None))
+    bad = analyse_loop(three_axis(kp=(-4.0, 2.0, 6.0)), settings=AnalysisSettings(flexible=None))
+    r = req(Quantity.PHASE_MARGIN_DEG, 30.0, over="hinge_angles")
+    at_design = evaluate_loop_requirement(r, rigid)
+    res = evaluate_loop_requirement(r, rigid, over=[("0 deg", rigid), ("90 deg", stiff)])
+    pm_stiff = math.degrees(rigid_pd_crossover(8.0, KD[1])[1])
+    assert pm_stiff < at_design.value  # a higher kp on T_y lowers its phase margin
+    assert res.value == pytest.approx(pm_stiff, abs=1e-6) and res.worst == "T_y at 90 deg"
+    assert len(res.items) == 3 + 3 + 3 and res.context == "loop over the hinge angle"
+    res = evaluate_loop_requirement(r, rigid, over=[("90 deg", bad)])
+    assert not res.passed and res.worst == "90 deg" and "unstable" in res.message
