@@ -8,6 +8,8 @@ Public entry points (the submodules hold the details):
 * :func:`classical_margins`, :func:`siso_disk_margin`, :func:`multiloop_disk_margin` on any
   frequency-response function;
 * :class:`ModalResponse` — ``O(n)`` per frequency evaluation of flexible plants;
+* :class:`SecondOrderResponse` — the same from the second-order form, no eigen-decomposition
+  (accurate near-cancelling cross-couplings);
 * :func:`frequency_grid` / :func:`refine_grid` — grids that resolve lightly damped modes;
 * :func:`margin_sweep` — margins versus a parameter (hinge angle, modal dispersion);
 * :func:`step_response` — linear closed-loop step responses.
@@ -32,6 +34,7 @@ from acs.analysis.flexible import (
     mode_stabilisation,
 )
 from acs.analysis.freqresp import ModalResponse, PlantMode, frequency_response
+from acs.analysis.freqresp_so import SecondOrderResponse
 from acs.analysis.grid import GridSpec, frequency_grid, refine_grid
 from acs.analysis.loop import Feedback, FeedbackLoop, LoopPoint, Stability, loop_at_a_time
 from acs.analysis.margins import ClassicalMargins, GainCrossing, PhaseCrossing, classical_margins
@@ -56,6 +59,7 @@ __all__ = [
     "ModeUncertainty",
     "PhaseCrossing",
     "PlantMode",
+    "SecondOrderResponse",
     "Stabilisation",
     "Stability",
     "StepComparison",

@@ -11,6 +11,9 @@ torques ``T_x, T_y, T_z`` to the attitude ``theta_x, theta_y, theta_z`` is evalu
 
 * :class:`acs.analysis.freqresp.ModalResponse`: one block-diagonalisation (timed apart),
   then ``O(n)`` per frequency;
+* :class:`acs.analysis.freqresp_so.SecondOrderResponse`: no eigen-decomposition; one split of
+  the modal block into diagonal + low rank (timed apart), then a Schur complement on the
+  leading block, ``O(n r^2)`` per frequency, on ``lin.second_order``;
 * ``control.frequency_response`` on the same ``StateSpace`` (slycot installed or not, as
   reported), in the same run.
 
@@ -53,6 +56,7 @@ import control as ct  # noqa: E402
 import numpy as np  # noqa: E402
 
 from acs.analysis.freqresp import ATTITUDES, TORQUES, ModalResponse, select_channels  # noqa: E402
+from acs.analysis.freqresp_so import SecondOrderResponse  # noqa: E402
 from acs.model.fe import BeamSpec, generate  # noqa: E402
 from acs.model.linearise import Method  # noqa: E402
 from acs.model.plant import linear_model  # noqa: E402
@@ -103,9 +107,12 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
     omega = np.logspace(-2, 5, n_freq)
     t_build, ev = best_of(lambda: ModalResponse.from_statespace(sub), repeat)
     t_eval, G = best_of(lambda: ev.frequency_response(omega), repeat)
+    t_build_so, ev_so = best_of(lambda: SecondOrderResponse.from_linear_model(lin), repeat)
+    t_eval_so, G_so = best_of(lambda: ev_so(omega), repeat)
     t_ct, ref = best_of(lambda: ct.frequency_response(sub, omega), repeat_ct)
     R = np.asarray(ref.complex).transpose(2, 0, 1)
     normwise, entry3, entry6 = errors(G, R)
+    so_errors = errors(G_so, R)
     # Arbiter: the second-order solve (K - w^2 M + j w D) z = B T, theta = z[:3] -- another
     # O(n^3) route, half the size and better conditioned than the first-order one.
     so = lin.second_order
@@ -130,6 +137,7 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
                 "omega": omega[idx],
                 "check_2nd": check,
                 "modal": entry_errors(G[idx], O),
+                "second-order": entry_errors(G_so[idx], O),
                 "control": entry_errors(R[idx], O),
                 "t": time.perf_counter() - t0,
             }
@@ -145,6 +153,10 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
         "entry3": entry3,
         "entry6": entry6,
         "control_vs_2nd": ct_2,
+        "t_build_so": t_build_so,
+        "t_eval_so": t_eval_so,
+        "so_errors": so_errors,
+        "so_ranks": ev_so.ranks,
     }
 
 
@@ -261,6 +273,7 @@ def main() -> None:
         f"{'entry>1e-3':>10} {'entry>1e-6':>10} {'ctrl-2nd':>9}"
     )
     print(head)
+    rows_so = []
     oracles = []
     for n in args.modes:
         r = run(n, args.n_freq, args.repeat, args.repeat_control, args.oracle)
@@ -272,6 +285,22 @@ def main() -> None:
             f"{r['t_ct'] / (r['t_eval'] + r['t_build']):>11.1f}x "
             f"{r['normwise']:>9.1e} {r['entry3']:>10.1e} {r['entry6']:>10.1e} "
             f"{r['control_vs_2nd']:>9.1e}",
+            flush=True,
+        )
+        rows_so.append(r)
+    print(
+        f"\nSecondOrderResponse (same runs):\n{'modes':>5} {'ranks K/D/M':>11} {'split':>8} "
+        f"{'eval':>9} {'ratio eval':>11} {'ratio total':>12} {'normwise':>9} "
+        f"{'entry>1e-3':>10} {'entry>1e-6':>10}"
+    )
+    for r in rows_so:
+        rk = "/".join(str(r["so_ranks"][k]) for k in "KDM")
+        nw, e3, e6 = r["so_errors"]
+        print(
+            f"{r['modes']:>5} {rk:>11} {r['t_build_so'] * 1e3:>6.1f}ms "
+            f"{r['t_eval_so'] * 1e3:>7.2f}ms {r['t_ct'] / r['t_eval_so']:>10.0f}x "
+            f"{r['t_ct'] / (r['t_eval_so'] + r['t_build_so']):>11.0f}x "
+            f"{nw:>9.1e} {e3:>10.1e} {e6:>10.1e}",
             flush=True,
         )
     if not args.oracle:
@@ -288,10 +317,10 @@ def main() -> None:
             f"\noracle, {n} modes: mpmath (50 digits) at w = {freqs} rad/s ({o['t']:.0f}s); "
             f"second-order vs first-order oracle at w = {o['omega'][0]:.4g}: {o['check_2nd']:.1e}"
         )
-        for name in ("modal", "control"):
+        for name in ("modal", "second-order", "control"):
             E, nw = o[name]
             rows = np.array2string(E, formatter=fmt).replace("\n", "")
-            print(f"  {name:>8}: normwise {nw:.1e}; per entry (max over w) {rows}")
+            print(f"  {name:>12}: normwise {nw:.1e}; per entry (max over w) {rows}")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,414 @@
+"""Frequency response of a flexible plant from its second-order form, ``O(n)`` per frequency.
+
+For ``M z'' + D z' + K z = B u``, ``y = C z`` the response is
+
+.. math::
+
+    G(j\\omega) = C\\, S(\\omega)^{-1} B, \\qquad S(\\omega) = K - \\omega^2 M + j \\omega D .
+
+In acs coordinates ``z = (theta, hinge angles, modal coordinates)`` the *leading* block
+(attitude and hinges, a handful of coordinates) is dense, and the *modal* block is a diagonal
+``diag(K_q - w^2 M_q + j w D_q)`` plus, for some models, a coupling of low rank. Measured on
+the bundled models (``models/seed_sat.toml``, ``models/two_wing_sat.toml``):
+
+* small-mass form, inertial hold: ``M_qq``, ``D_qq``, ``K_qq`` diagonal (off-diagonal entries are
+  the round-off of the modal reduction, ``< 1e-14`` of ``sqrt(X_ii X_jj)``);
+* exact (free-floating) form: ``M_qq = M_q - B_q^T B_q / m`` -- diagonal plus rank 3 (the
+  eliminated translation; rank 1 for two_wing), same at LVLH for ``M``; at LVLH the exact ``K_qq``
+  gets a rank-1..3 part too;
+* LVLH with complete modal invariants (seed_sat): the gyroscopic ``D_qq`` (``w0 . H1``,
+  skew, rank ~10 of 12 per appendage) and centrifugal/gravity-gradient ``K_qq`` (``w0^T d2J w0``,
+  ``~4e-8`` of ``sqrt(K_ii K_jj)``) couplings are dense within each appendage: no cheap structure.
+
+:class:`SecondOrderResponse` splits each modal block once into ``diag + U V^T`` (rank ``r``,
+found without iteration from the off-diagonal entries, checked to ``coupling_tol``), and per
+frequency solves the Schur complement on the leading block with the low-rank part carried as
+``r`` auxiliary unknowns ``y = V^T z_q``:
+
+.. math::
+
+    \\Sigma(\\omega) = \\begin{bmatrix} S_{ll} & 0 \\\\ 0 & -I \\end{bmatrix}
+      - \\begin{bmatrix} S_{lq} \\\\ V^T \\end{bmatrix} \\Delta^{-1}
+        \\begin{bmatrix} S_{ql} & U F(\\omega) \\end{bmatrix},
+
+``Delta`` the diagonal, ``F = diag(1 | j w | -w^2)`` for the columns from ``K | D | M``: one
+``(n_l + r)``-square LU per frequency, ``O(n (n_l + r)^2)`` in all, vectorised over the grid.
+No eigen-decomposition: every entry of ``Sigma`` is a sum of terms computed to round-off, so
+small near-cancelling cross-couplings keep their own relative accuracy (unlike a modal residue
+sum, whose eigenvector errors are ``eps ||A|| / gap`` of the largest entry).
+
+Modes whose coupling is not of low rank are moved to the dense leading block only with
+``allow_dense=True`` (their cost is then ``O(n_dense^3)`` per frequency); by default such a
+model is refused with an :class:`~acs.errors.AcsInputError` that points to
+:class:`~acs.analysis.freqresp.ModalResponse`.
+
+Limits: outputs are positions ``y = C z`` (no rate outputs, no feedthrough: a model with the
+static correction of dropped modes is refused); continuous time only.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from acs.analysis.freqresp import ATTITUDES, TORQUES, _indices
+from acs.errors import AcsInputError
+
+if TYPE_CHECKING:
+    from acs.model.linearise import LinearModel
+
+ComplexArray = NDArray[np.complex128]
+FloatArray = NDArray[np.float64]
+
+_NAMES = ("K", "D", "M")
+
+
+def _as_matrix(x: object, name: str, shape: tuple[int | None, int | None]) -> FloatArray:
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise AcsInputError(f"{name}: not a real numeric array ({exc})") from None
+    if a.ndim != 2 or any(s is not None and s != d for s, d in zip(shape, a.shape, strict=True)):
+        want = "x".join("n" if s is None else str(s) for s in shape)
+        raise AcsInputError(f"{name}: shape {a.shape}, expected {want}")
+    if not np.all(np.isfinite(a)):
+        raise AcsInputError(f"{name}: has non-finite entries")
+    return a
+
+
+def _mode_scales(K: FloatArray, D: FloatArray, M: FloatArray) -> dict[str, FloatArray]:
+    """Per-mode scales of the modal blocks: ``|X_ii|``, with critical damping
+    ``2 sqrt(K_ii M_ii)`` as the floor for ``D`` (undamped modes) and ``|M_ii|`` for ``K``."""
+    k, d, m = (np.abs(np.diag(X)) for X in (K, D, M))
+    tiny = np.finfo(float).tiny
+    return {
+        "K": np.maximum(k, np.maximum(m, tiny)),
+        "D": np.maximum(np.maximum(d, 2.0 * np.sqrt(k * m)), tiny),
+        "M": np.maximum(m, tiny),
+    }
+
+
+def diagonal_plus_low_rank(
+    A: FloatArray, *, tol: float, max_rank: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Split ``A = diag(delta) + U V^T + R`` with ``rank <= max_rank``; returns ``delta, U, V, R``.
+
+    ``A`` is assumed scaled (unit-size diagonal). The low-rank part is determined by the
+    off-diagonal entries alone: with ``P``/``Q`` the even/odd indices, ``L_PQ = A_PQ`` and
+    ``L_QP = A_QP`` are known (truncated SVDs ``X S Y^T``, ``X2 S2 Y2^T`` at ``tol``), so
+    ``L_PP = X T Y2^T`` and ``L_QQ = X2 T2 Y^T`` with small ``T``, ``T2`` fitted by least squares
+    to the off-diagonal entries of ``A_PP``, ``A_QQ``; ``delta`` is what is left on the
+    diagonal and ``R`` the residual (to be checked by the caller). No iteration.
+    """
+    n = A.shape[0]
+    off = A - np.diag(np.diag(A))
+    zero = np.zeros((n, 0))
+    if n < 2 or np.max(np.abs(off)) <= tol:
+        return np.diag(A).copy(), zero, zero, off
+    if n < 4:
+        return np.diag(A).copy(), zero, zero, off
+    P, Q = np.arange(0, n, 2), np.arange(1, n, 2)
+
+    def trunc(B: FloatArray) -> tuple[FloatArray, FloatArray]:
+        X, s, Yt = np.linalg.svd(B, full_matrices=False)
+        r = int(np.sum(s > tol))
+        return X[:, :r] * s[:r], Yt[:r].T
+
+    XS, Y = trunc(A[np.ix_(P, Q)])
+    XS2, Y2 = trunc(A[np.ix_(Q, P)])
+    if max(XS.shape[1], XS2.shape[1]) > max_rank:
+        return np.diag(A).copy(), zero, zero, off
+
+    def core(Xl: FloatArray, Yr: FloatArray, idx: np.ndarray) -> FloatArray:
+        # Least squares for T in A[idx, idx] ~ Xl T Yr^T over the off-diagonal entries.
+        ra, rb = Xl.shape[1], Yr.shape[1]
+        if not ra or not rb:
+            return np.zeros((ra, rb))
+        m = idx.size
+        design = np.einsum("ia,jb->ijab", Xl, Yr).reshape(m * m, ra * rb)
+        mask = ~np.eye(m, dtype=bool).ravel()
+        rhs = A[np.ix_(idx, idx)].ravel()
+        t = np.linalg.lstsq(design[mask], rhs[mask], rcond=None)[0]
+        return t.reshape(ra, rb)
+
+    T = core(XS, Y2, P)
+    T2 = core(XS2, Y, Q)
+    L = np.zeros_like(A)
+    L[np.ix_(P, Q)] = XS @ Y.T
+    L[np.ix_(Q, P)] = XS2 @ Y2.T
+    L[np.ix_(P, P)] = XS @ T @ Y2.T
+    L[np.ix_(Q, Q)] = XS2 @ T2 @ Y.T
+    Ul, s, Vt = np.linalg.svd(L)
+    r = int(np.sum(s > tol))
+    if r > max_rank:
+        return np.diag(A).copy(), zero, zero, off
+    U, V = Ul[:, :r] * s[:r], Vt[:r].T
+    L = U @ V.T
+    delta = np.diag(A - L).copy()
+    R = A - np.diag(delta) - L
+    return delta, U, V, R
+
+
+class SecondOrderResponse:
+    """``G(j w) = C (K - w^2 M + j w D)^-1 B`` by a Schur complement on the leading block.
+
+    Parameters
+    ----------
+    M, D, K : (n, n) second-order matrices over ``z``; the first ``n_lead`` coordinates are the
+        dense leading block, the rest the modal block (diagonal + low rank).
+    B_in : (n, nu) input matrix; C_out : (ny, n) output matrix over ``z``.
+    n_lead : size of the leading block (acs: ``3 + n_hinges``).
+    input_labels, output_labels : signal names (default ``u1..``, ``y1..``).
+    coupling_tol : largest modal coupling left out, relative to ``sqrt(X_ii X_jj)`` (a dropped
+        coupling ``c`` changes a response by at most about ``c / (2 zeta)``).
+    max_rank : largest rank of the low-rank part of each of ``K_qq``, ``D_qq``, ``M_qq``.
+    allow_dense : modes with a coupling that is not of low rank join the leading block (correct,
+        ``O(n_dense^3)`` per frequency) instead of raising :class:`AcsInputError`.
+
+    Attributes
+    ----------
+    ranks : dict ``{"K": r, "D": r, "M": r}`` of the low-rank parts.
+    dense_modes : indices (into the modal block) of the modes kept dense.
+    """
+
+    def __init__(
+        self,
+        M: FloatArray,
+        D: FloatArray,
+        K: FloatArray,
+        B_in: FloatArray,
+        C_out: FloatArray,
+        *,
+        n_lead: int,
+        input_labels: tuple[str, ...] | None = None,
+        output_labels: tuple[str, ...] | None = None,
+        coupling_tol: float = 1e-13,
+        max_rank: int = 12,
+        allow_dense: bool = False,
+        name: str = "plant",
+    ) -> None:
+        M = _as_matrix(M, "M", (None, None))
+        n = M.shape[0]
+        if M.shape[1] != n or n == 0:
+            raise AcsInputError(f"M: shape {M.shape}, expected a non-empty square matrix")
+        D = _as_matrix(D, "D", (n, n))
+        K = _as_matrix(K, "K", (n, n))
+        B_in = _as_matrix(B_in, "B_in", (n, None))
+        C_out = _as_matrix(C_out, "C_out", (None, n))
+        if isinstance(n_lead, bool) or not isinstance(n_lead, int | np.integer):
+            raise AcsInputError(f"n_lead: expected an integer, got {n_lead!r}")
+        if not 0 <= n_lead <= n:
+            raise AcsInputError(f"n_lead: {n_lead} outside 0..{n} (the number of coordinates)")
+        if not (np.isfinite(coupling_tol) and coupling_tol > 0):
+            raise AcsInputError(f"coupling_tol: must be > 0, got {coupling_tol}")
+        nu, ny = B_in.shape[1], C_out.shape[0]
+        self.input_labels = tuple(input_labels or (f"u{i + 1}" for i in range(nu)))
+        self.output_labels = tuple(output_labels or (f"y{i + 1}" for i in range(ny)))
+        if len(self.input_labels) != nu or len(self.output_labels) != ny:
+            raise AcsInputError(
+                f"{len(self.input_labels)} input / {len(self.output_labels)} output labels for "
+                f"B_in with {nu} columns and C_out with {ny} rows"
+            )
+        self.name = name
+        self.coupling_tol = float(coupling_tol)
+        mats = {"K": K, "D": D, "M": M}
+        q = np.arange(n_lead, n)
+        fit = self._fit(mats, q, max_rank)
+        bad = np.flatnonzero(fit[3])
+        dense = np.zeros(0, dtype=np.int64)
+        if bad.size:
+            if not allow_dense:
+                raise AcsInputError(
+                    f"{name}: the modal block is not diagonal plus low rank: {bad.size} of "
+                    f"{q.size} modes have couplings above {coupling_tol:g} of sqrt(X_ii X_jj) "
+                    f"that no rank <= {max_rank} part explains (e.g. gyroscopic/centrifugal "
+                    "couplings at LVLH); use acs.analysis.ModalResponse (or allow_dense=True: "
+                    "those modes solved densely, O(n_dense^3) per frequency)"
+                )
+            dense = bad
+            keep = np.setdiff1d(np.arange(q.size), dense)
+            fit = self._fit(mats, q[keep], max_rank)
+            if np.any(fit[3]):  # the rest still does not fit: everything dense
+                dense = np.arange(q.size)
+                fit = self._fit(mats, q[:0], max_rank)
+        self.dense_modes = dense
+        lead = np.concatenate([np.arange(n_lead), n_lead + dense]).astype(np.int64)
+        diag_idx = np.setdiff1d(q, n_lead + dense)
+        diag, U, V, _, ranks = fit
+        self.ranks = ranks
+        self._lead, self._q = lead, diag_idx
+        self._diag = diag  # {"K": (nq,), ...}
+        self._U, self._V = U, V  # (nq, r), with the column kinds in self._kinds
+        self._kinds = np.concatenate([np.full(ranks[k], i) for i, k in enumerate(_NAMES)]).astype(
+            np.int64
+        )
+        self._ll = {k: X[np.ix_(lead, lead)] for k, X in mats.items()}
+        self._lq = {k: X[np.ix_(lead, diag_idx)] for k, X in mats.items()}
+        self._ql = {k: X[np.ix_(diag_idx, lead)] for k, X in mats.items()}
+        self._B_l, self._B_q = B_in[lead], B_in[diag_idx]
+        self._C_l, self._C_q = C_out[:, lead], C_out[:, diag_idx]
+
+    def _fit(
+        self, mats: dict[str, FloatArray], q: np.ndarray, max_rank: int
+    ) -> tuple[dict, FloatArray, FloatArray, np.ndarray, dict[str, int]]:
+        """Diagonal + low-rank split of the modal blocks ``X[q, q]``: diagonals, stacked factors
+        (unscaled), a flag per mode of ``q`` whose residual exceeds the tolerance, ranks."""
+        blocks = {k: X[np.ix_(q, q)] for k, X in mats.items()}
+        scales = _mode_scales(blocks["K"], blocks["D"], blocks["M"])
+        diag, Us, Vs, ranks = {}, [], [], {}
+        bad = np.zeros(q.size, dtype=bool)
+        tol = self.coupling_tol
+        for k in _NAMES:
+            s = np.sqrt(scales[k])
+            # Round-off level: |X_ij| <= tol max(|X_ii|, |X_jj|) is dropped (a backward
+            # perturbation of each row no larger than a direct solve's).
+            ratio = np.maximum(s[:, None] / s[None, :], s[None, :] / s[:, None])
+            An = blocks[k] / s[:, None] / s[None, :]
+            off = ~np.eye(q.size, dtype=bool)
+            An[off & (np.abs(An) <= tol * ratio)] = 0.0
+            delta, U, V, R = diagonal_plus_low_rank(An, tol=tol, max_rank=max_rank)
+            over = np.abs(R) > tol * ratio
+            bad |= over.any(axis=0) | over.any(axis=1)
+            diag[k] = delta * s * s
+            Us.append(U * s[:, None])
+            Vs.append(V * s[:, None])
+            ranks[k] = U.shape[1]
+        return diag, np.hstack(Us), np.hstack(Vs), bad, ranks
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_linear_model(
+        cls,
+        lin: LinearModel,
+        *,
+        inputs: tuple[str, ...] = TORQUES,
+        outputs: tuple[str, ...] = ATTITUDES,
+        **kwargs: object,
+    ) -> SecondOrderResponse:
+        """Evaluator of an acs linear plant (default: 3x3 torque -> attitude) from
+        ``lin.second_order``. Outputs must be positions (combinations of ``theta``, hinge
+        angles and modal coordinates, e.g. pointing outputs), without feedthrough."""
+        sys, so = lin.sys, lin.second_order
+        n = so.M.shape[0]
+        labels = list(sys.state_labels)
+        pos = [
+            i for i, s in enumerate(labels) if not (s.startswith("omega_") or s.endswith("_dot"))
+        ]
+        if len(pos) != n:
+            raise AcsInputError(
+                f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "
+                "coordinates"
+            )
+        vel = np.setdiff1d(np.arange(len(labels)), pos)
+        iu = _indices(list(sys.input_labels), inputs, "input", sys.name)
+        iy = _indices(list(sys.output_labels), outputs, "output", sys.name)
+        C = np.asarray(sys.C, dtype=float)[iy]
+        Dft = np.asarray(sys.D, dtype=float)[np.ix_(iy, iu)]
+        if np.any(C[:, vel]) or np.any(Dft):
+            raise AcsInputError(
+                f"{sys.name}: outputs {list(outputs)} depend on rates or have a feedthrough "
+                "(e.g. the static correction of dropped modes); SecondOrderResponse evaluates "
+                "position outputs only: use acs.analysis.ModalResponse"
+            )
+        # The position states appear in z order: theta, hinge angles, modes per appendage.
+        return cls(
+            so.M,
+            so.D,
+            so.K,
+            so.B[:, iu],
+            C[:, pos],
+            n_lead=3 + lin.layout.nh,
+            input_labels=tuple(inputs),
+            output_labels=tuple(outputs),
+            name=str(sys.name),
+            **kwargs,  # type: ignore[arg-type]
+        )
+
+    # ------------------------------------------------------------------ evaluation
+    @property
+    def ninputs(self) -> int:
+        return len(self.input_labels)
+
+    @property
+    def noutputs(self) -> int:
+        return len(self.output_labels)
+
+    def frequency_response(self, omega: FloatArray | float) -> ComplexArray:
+        """Alias of :meth:`__call__`."""
+        return self(omega)
+
+    def __call__(self, omega: FloatArray | float) -> ComplexArray:
+        """``G(j omega)`` at the frequencies ``omega`` (rad/s): shape ``(len(omega), ny, nu)``.
+        A frequency where ``S`` is singular (a pole on the axis, e.g. ``w = 0`` with a rigid
+        body) gives ``inf``."""
+        try:
+            w = np.atleast_1d(np.asarray(omega, dtype=float))
+        except (TypeError, ValueError):
+            raise AcsInputError(
+                f"omega: expected real frequencies in rad/s, got {omega!r}"
+            ) from None
+        if w.ndim != 1 or not np.all(np.isfinite(w)):
+            raise AcsInputError("omega: expected a 1-D array of finite frequencies (rad/s)")
+        nw, nl, nq, r = w.size, self._lead.size, self._q.size, self._U.shape[1]
+        ny, nu = self.noutputs, self.ninputs
+        c = np.stack([np.ones(nw), 1j * w, -(w * w)]).astype(complex)  # (3, nw): K, D, M
+
+        def lin_comb(parts: dict[str, FloatArray]) -> ComplexArray:
+            # K - w^2 M + j w D at every frequency: (nw, *shape)
+            Kp, Dp, Mp = (parts[k] for k in _NAMES)
+            ww = w.reshape(-1, *([1] * Kp.ndim))
+            out = np.empty((nw, *Kp.shape), complex)
+            out.real = Kp - (ww * ww) * Mp
+            out.imag = ww * Dp
+            return out
+
+        S_ll = lin_comb(self._ll)  # (nw, nl, nl)
+        na = nl + r
+        Sig = np.zeros((nw, na, na), complex)
+        Sig[:, :nl, :nl] = S_ll
+        Sig[:, nl:, nl:] = -np.eye(r)
+        rhs = np.zeros((nw, na, nu), complex)
+        rhs[:, :nl] = self._B_l
+        if nq:
+            d = lin_comb(self._diag)  # (nw, nq)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = 1.0 / d
+            Lw = np.empty((nw, na, nq), complex)
+            Lw[:, :nl] = lin_comb(self._lq)
+            Lw[:, nl:] = self._V.T
+            Rw = np.empty((nw, nq, na), complex)
+            Rw[:, :, :nl] = lin_comb(self._ql)
+            Rw[:, :, nl:] = self._U[None] * c[self._kinds].T[:, None, :]
+            LD = Lw * inv[:, None, :]
+            Sig -= LD @ Rw
+            if np.any(self._B_q):
+                rhs -= LD @ self._B_q
+        X = _solve(Sig, rhs)  # (nw, na, nu): (z_lead, y)
+        with np.errstate(invalid="ignore"):
+            out = self._C_l @ X[:, :nl]
+            if nq and np.any(self._C_q):
+                zq = inv[:, :, None] * (self._B_q[None] - Rw @ X)
+                out = out + self._C_q @ zq
+        return out.reshape(nw, ny, nu)
+
+
+def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
+    """Batched ``A x = b``; a singular or non-finite system gives ``inf``."""
+    ok = np.all(np.isfinite(A), axis=(1, 2)) & np.all(np.isfinite(b), axis=(1, 2))
+    x = np.full(b.shape, np.inf, complex)
+    if np.all(ok):
+        try:
+            return np.linalg.solve(A, b)
+        except np.linalg.LinAlgError:
+            pass
+    for i in np.flatnonzero(ok):
+        try:
+            x[i] = np.linalg.solve(A[i], b[i])
+        except np.linalg.LinAlgError:
+            pass
+    return x
+
+
+__all__ = ["SecondOrderResponse", "diagonal_plus_low_rank"]
