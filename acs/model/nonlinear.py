@@ -16,7 +16,11 @@ field is expanded to first order about the system centre of mass (spec §4), whi
 gravity-gradient torque ``3 mu/R^3 R x J_c R`` and the potential
 ``mu/(2R^3) (3 R^T J_c(s) R - tr J_c(s))`` whose ``s``-gradient is the hinge and modal
 gravity-gradient load. ``M`` is assembled from the modal invariants only, so one evaluation
-costs the same whatever the node count.
+costs the same whatever the node count. ``dT/ds``, ``(dM/dt) u`` and the shape loads of the
+gravity gradient and the external force are written in closed form per appendage
+(:mod:`acs.model.speed_terms`, about a third of the operations); ``ad_reference=True``
+builds them instead by casadi's automatic differentiation of ``M(s)`` (the reference the
+closed form is tested against).
 
 State vector ``x = (quat, s, u, R, V)``: ``quat`` the unit quaternion ``q_IB`` scalar first
 (``v_I = C(quat) v_B``), ``R, V`` the inertial position and velocity of the system centre of
@@ -36,7 +40,15 @@ import numpy as np
 
 from acs.errors import ModelError
 from acs.model.invariants import ModalInvariants, check_mass_orthogonal, invariants
-from acs.model.spec import Appendage, Spacecraft, skew
+from acs.model.spec import Appendage, Spacecraft
+from acs.model.speed_terms import (
+    AppendageConstants,
+    AppendageState,
+    external_force_shape_load,
+    gravity_gradient_shape_load,
+    hinge_dcm,
+    speed_terms,
+)
 
 
 @dataclass(frozen=True)
@@ -193,12 +205,6 @@ def quat_rate(qt: ca.SX, omega: ca.SX) -> ca.SX:
     return 0.5 * ca.vertcat(-ca.dot(v, omega), w * omega + ca.cross(v, omega))
 
 
-def hinge_dcm(e: np.ndarray, C0: np.ndarray, phi: ca.SX) -> ca.SX:
-    """``C_BP(phi) = R(e, phi) C_b0`` (spec §1)."""
-    E = ca.DM(skew(e))
-    return (ca.DM.eye(3) + ca.sin(phi) * E + (1 - ca.cos(phi)) * (E @ E)) @ ca.DM(C0)
-
-
 @dataclass(frozen=True)
 class PlantPart:
     """One appendage as the plant sees it: spec + invariants (possibly truncated)."""
@@ -236,6 +242,12 @@ class NonlinearPlant:
         truth model keeps every mode.
     gravity_gradient
         Include gravity-gradient loads (requires ``sc.orbit``; default: when it has one).
+    wheels
+        Optional :class:`WheelSet`.
+    ad_reference
+        Build the speed-dependent terms by automatic differentiation of ``M(s)`` (the
+        reference construction, several times more operations) instead of the closed form
+        of :mod:`acs.model.speed_terms`; same equations to round-off.
 
     Attributes
     ----------
@@ -256,8 +268,10 @@ class NonlinearPlant:
         keep: dict[str, np.ndarray] | None = None,
         gravity_gradient: bool | None = None,
         wheels: WheelSet | None = None,
+        ad_reference: bool = False,
     ) -> None:
         self.sc = sc
+        self.ad_reference = bool(ad_reference)
         self.formulation = formulation
         self.parts = plant_parts(sc, keep)
         self.gravity_gradient = (
@@ -282,10 +296,15 @@ class NonlinearPlant:
         self._build()
 
     # ------------------------------------------------------------------ assembly
-    def kinetic_blocks(self, s: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    def kinetic_blocks(
+        self, s: ca.SX, states: list[AppendageState] | None = None
+    ) -> tuple[ca.SX, ca.SX, ca.SX]:
         """Full mass matrix blocks in speeds ``(v, u)``: returns ``(m, B, M_rr)`` with
         ``T_full = 1/2 m|v|^2 + v^T B u + 1/2 u^T M_rr u``, ``B`` (3 x nu) = ``[-[f x], df/ds]``
-        where ``f`` is the first moment of the system about the bus CoM (bus axes)."""
+        where ``f`` is the first moment of the system about the bus CoM (bus axes).
+
+        ``states``: the appendages' ``C, S, I(q), H(q)`` from :mod:`acs.model.speed_terms`
+        (shared with the closed-form speed terms); by default written out here."""
         L = self.layout
         bus = self.sc.bus
         m_tot = bus.mass + sum(p.inv.mass for p in self.parts)
@@ -304,14 +323,18 @@ class NonlinearPlant:
             if app.hinged:
                 ih = hinge_idx
                 hinge_idx += 1
-                C = hinge_dcm(app.axis, app.C_b0, s[ih])
                 e_hat = ca.DM(app.C_b0.T @ app.axis)  # hinge axis, appendage frame
+            if states is not None:
+                C, S, I_loc, H = states[k].C, states[k].S, states[k].I, states[k].H
+            elif app.hinged:
+                C = hinge_dcm(app.axis, app.C_b0, s[ih])
             else:
                 C = ca.DM(app.C_b0)
-            S = ca.DM(inv.S0) + (ca.DM(inv.P_t) @ eta if n else 0)
-            I_loc = ca.SX(ca.DM(inv.I0))
-            H = ca.SX(ca.DM(inv.P_r))
-            if inv.complete and n:
+            if states is None:
+                S = ca.DM(inv.S0) + (ca.DM(inv.P_t) @ eta if n else 0)
+                I_loc = ca.SX(ca.DM(inv.I0))
+                H = ca.SX(ca.DM(inv.P_r))
+            if states is None and inv.complete and n:
                 for a in range(3):
                     for b in range(3):
                         I_loc[a, b] += ca.dot(ca.DM(inv.I1[:, a, b]), eta) + ca.bilin(
@@ -357,26 +380,67 @@ class NonlinearPlant:
         B = ca.horzcat(-skew_ca(f), Bs)
         return m_tot, B, M_rr
 
-    def mass_matrix_expr(self, s: ca.SX) -> tuple[ca.SX, ca.SX]:
-        """Reduced mass matrix ``M(s)`` and the system-CoM offset from the bus CoM ``c(s)``."""
-        m_tot, B, M_rr = self.kinetic_blocks(s)
-        if self.formulation is Formulation.SMALL_MASS:
-            return M_rr, ca.SX.zeros(3, 1)
-        f = -ca.vertcat(B[2, 1], B[0, 2], B[1, 0])  # B[:, :3] = -[f x]
-        return M_rr - (B.T @ B) / m_tot, f / m_tot
+    def mass_matrix_expr(
+        self, s: ca.SX, states: list[AppendageState] | None = None
+    ) -> tuple[ca.SX, ca.SX]:
+        """Reduced mass matrix ``M(s)`` and the system-CoM offset from the bus CoM ``c(s)``.
 
-    def _build(self) -> None:
+        With ``states`` (closed-form construction) ``B^T B`` is formed on one triangle and
+        mirrored, so ``M`` is symmetric node for node."""
+        m_tot, B, M_rr = self.kinetic_blocks(s, states)
+        small = self.formulation is Formulation.SMALL_MASS
+        f = -ca.vertcat(B[2, 1], B[0, 2], B[1, 0])  # B[:, :3] = -[f x]
+        c = ca.SX.zeros(3, 1) if small else f / m_tot
+        if states is None:
+            return (M_rr if small else M_rr - (B.T @ B) / m_tot), c
+        nu = B.shape[1]
+        M = ca.SX.zeros(nu, nu)
+        cols = [B[:, j] for j in range(nu)]
+        for j in range(nu):
+            for i in range(j, nu):
+                v = M_rr[i, j] if small else M_rr[i, j] - ca.dot(cols[i], cols[j]) / m_tot
+                M[i, j] = v
+                M[j, i] = v
+        return M, c
+
+    def _appendage_states(self, s: ca.SX) -> list[tuple[AppendageState, int | None, slice]]:
+        """Per appendage: its closed-form state at ``s``, hinge index (or None), modal slice."""
         L = self.layout
-        x = ca.SX.sym("x", L.nx)
-        w = ca.SX.sym("w", L.nw)
+        out = []
+        ih = 0
+        for k, part in enumerate(self.parts):
+            kc = AppendageConstants.of(part.spec, part.inv, self.sc.bus.com_offset)
+            sl = L.modal_slice(k)
+            if part.spec.hinged:
+                out.append((AppendageState(kc, s[sl], s[ih]), ih, sl))
+                ih += 1
+            else:
+                out.append((AppendageState(kc, s[sl], None), None, sl))
+        return out
+
+    def mass_rhs_expr(
+        self, x: ca.SX, w: ca.SX, *, ad_reference: bool = False
+    ) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
+        """``(M, rhs, p, V_el, c, C_IB)`` at symbolic ``(x, w)``, ``M u_dot = rhs``.
+
+        The speed-dependent terms ``[-omega x p_w ; dT/ds] - (dM/dt) u``, the external-force
+        and the gravity-gradient shape loads are in closed form (:mod:`acs.model.speed_terms`)
+        unless ``ad_reference``: then casadi differentiates ``T = 1/2 u^T M(s) u``, ``M u``,
+        ``c(s)`` and the potential (``gradient``, ``jtimes``, ``jacobian``) — the reference
+        construction the closed form is tested against (the two agree to ~1e-14 relative).
+        """
+        L = self.layout
         quat, s, u = x[L.quat], x[L.s], x[L.u]
-        R, V = x[L.orbit][0:3], x[L.orbit][3:6]
+        R = x[L.orbit][0:3]
         omega, s_dot = u[0:3], u[3:]
-        M, c = self.mass_matrix_expr(s)
+        exact = self.formulation is Formulation.EXACT
+        m_tot = self.sc.bus.mass + sum(pp.inv.mass for pp in self.parts)
+        states = None if ad_reference else self._appendage_states(s)
+        M, c = self.mass_matrix_expr(s, None if states is None else [st for st, _, _ in states])
         p = M @ u
-        T = 0.5 * ca.dot(u, p)
         # Elastic and hinge-spring potential; damping and motor torques.
         V_el = ca.SX(0)
+        dVel = ca.SX.zeros(L.ns, 1)
         Q = ca.SX.zeros(L.nu, 1)
         T_bus, M_e = w[0:3], w[3 : 3 + L.nh]
         T_ext, F_ext = w[3 + L.nh : 6 + L.nh], w[6 + L.nh : 9 + L.nh]
@@ -386,38 +450,69 @@ class NonlinearPlant:
             sl = L.modal_slice(k)
             if part.inv.n_modes:
                 eta, eta_dot = s[sl], s_dot[sl]
-                V_el += 0.5 * ca.bilin(ca.DM(part.inv.K_q), eta, eta)
+                K_q = part.inv.K_q
+                V_el += 0.5 * ca.bilin(ca.DM(K_q), eta, eta)
+                dVel[sl] += ca.DM(0.5 * (K_q + K_q.T)) @ eta
                 Q[3 + sl.start : 3 + sl.stop] -= ca.DM(part.inv.C_q) @ eta_dot
             if part.spec.hinged:
                 app = part.spec
                 V_el += 0.5 * app.k_spring * (s[ih] - app.phi_ref) ** 2
+                dVel[ih] += app.k_spring * (s[ih] - app.phi_ref)
                 Q[3 + ih] += M_e[ih] - app.c_damper * s_dot[ih]
                 ih += 1
         # External force at the bus CoM: torque about the system CoM and shape loads.
         Q[0:3] += ca.cross(-c, F_ext)
-        if L.ns:
+        if L.ns and states is None:
             Q[3:] -= ca.jacobian(c, s).T @ F_ext
+        elif L.ns and exact:  # c = 0 in the small-mass form
+            Q[3:] -= external_force_shape_load(states, F_ext, L.ns, m_tot)
         C_IB = quat_to_dcm(quat)
         J_c = M[0:3, 0:3]
+        dVgg = ca.SX.zeros(L.ns, 1)
         if self.gravity_gradient:
             mu = self.sc.orbit.mu
             r = ca.norm_2(R)
             Rb = C_IB.T @ R / r
             V_gg = mu / (2 * r**3) * (3 * ca.bilin(J_c, Rb, Rb) - ca.trace(J_c))
             Q[0:3] += 3 * mu / r**3 * ca.cross(Rb, J_c @ Rb)
+            if states is not None and L.ns:
+                G = mu / (2 * r**3) * (3 * (Rb @ Rb.T) - ca.DM.eye(3))
+                dVgg = gravity_gradient_shape_load(states, G, c, L.ns)
         else:
             V_gg = ca.SX(0)
         rhs = Q
-        rhs[0:3] += -ca.cross(omega, p[0:3])
         if self.wheels is not None:
             # Wheels with absolute spin momenta h (spec: bus inertia given with the wheels,
             # their spin-axis inertia moved into h): d/dt h = tau, reaction on the bus.
             A_w = ca.DM(self.wheels.axes)
             h_w, tau_w = x[L.wheels], w[9 + L.nh :]
             rhs[0:3] += -A_w @ tau_w - ca.cross(omega, A_w @ h_w)
-        if L.ns:
-            rhs[3:] += ca.gradient(T, s) - ca.gradient(V_el + V_gg, s)
-            rhs -= ca.jtimes(p, s, s_dot)
+        if states is None:
+            T = 0.5 * ca.dot(u, p)
+            rhs[0:3] += -ca.cross(omega, p[0:3])
+            if L.ns:
+                rhs[3:] += ca.gradient(T, s) - ca.gradient(V_el + V_gg, s)
+                rhs -= ca.jtimes(p, s, s_dot)
+        else:
+            J_bus = self.sc.bus.J
+            if self.wheels is not None:
+                J_bus = J_bus - self.wheels.spin_inertia_matrix()
+            _, h = speed_terms(states, u, J_bus, m_tot, exact)
+            rhs += h
+            if L.ns:
+                rhs[3:] -= dVel + dVgg
+        return M, rhs, p, V_el, c, C_IB
+
+    def _build(self) -> None:
+        L = self.layout
+        x = ca.SX.sym("x", L.nx)
+        w = ca.SX.sym("w", L.nw)
+        quat, u = x[L.quat], x[L.u]
+        R, V = x[L.orbit][0:3], x[L.orbit][3:6]
+        omega, s_dot = u[0:3], u[3:]
+        M, rhs, p, V_el, c, C_IB = self.mass_rhs_expr(x, w, ad_reference=self.ad_reference)
+        T = 0.5 * ca.dot(u, p)
+        F_ext = w[6 + L.nh : 9 + L.nh]
         if self.gravity_gradient:
             m_tot = self.sc.bus.mass + sum(pp.inv.mass for pp in self.parts)
             acc = -self.sc.orbit.mu * R / ca.norm_2(R) ** 3 + C_IB @ F_ext / m_tot
@@ -431,7 +526,9 @@ class NonlinearPlant:
             orbit_dot = ca.vertcat(orbit_dot, w[9 + L.nh :])  # wheel momenta follow the orbit
         else:
             H_b = p[0:3]
-        self.f_mass_rhs = ca.Function("mass_rhs", [x, w], [M, rhs], ["x", "w"], ["M", "rhs"])
+        self.f_mass_rhs = ca.Function(
+            "mass_rhs", [x, w], [M, rhs], ["x", "w"], ["M", "rhs"], {"cse": not self.ad_reference}
+        )
         self.f_energy = ca.Function("energy", [x], [T, V_el], ["x"], ["T", "V"])
         self.f_momentum = ca.Function("momentum", [x], [C_IB @ H_b], ["x"], ["H_I"])
         self.f_com = ca.Function("com", [x], [c], ["x"], ["c"])
@@ -460,6 +557,7 @@ class NonlinearPlant:
             keep=keep,
             gravity_gradient=False,
             wheels=self.wheels,
+            ad_reference=self.ad_reference,
         )
 
     def initial_state(

@@ -18,6 +18,12 @@ pytest (the name does not start with ``test``).
    final-state agreement, and energy / angular-momentum drift with the damping switched off.
    The peers run over a shorter horizon (default 20 s; ``--quick``: 2 s, and no Radau) and
    the costs are compared per simulated second.
+5. The seed satellite's right-hand side (4-wheel pyramid of the bundled slew, no gravity
+   gradient: the verification benchmark's plant) with the closed-form speed terms
+   (:mod:`acs.model.speed_terms`, the default) against the automatic-differentiation
+   construction (``NonlinearPlant(..., ad_reference=True)``): casadi instruction counts and
+   the compiled ``x_dot`` (mass matrix, right-hand side, LDL^T solve; ``-O3``, in a serial
+   casadi map of 200 calls so that no Python call overhead is timed), interleaved rounds.
 """
 
 from __future__ import annotations
@@ -43,6 +49,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 from acs.io.model_file import dcm_from_zyx_deg, load_model  # noqa: E402
 from acs.io.openloop_file import load_openloop  # noqa: E402
+from acs.io.scenario_file import load_scenario  # noqa: E402
 from acs.model.invariants import invariants_from_nodal  # noqa: E402
 from acs.model.nonlinear import NonlinearPlant  # noqa: E402
 from acs.model.spec import (  # noqa: E402
@@ -54,7 +61,8 @@ from acs.model.spec import (  # noqa: E402
     Orbit,
     Spacecraft,
 )
-from acs.sim.dynamics import plant_dynamics  # noqa: E402
+from acs.sim.compile import compile_function, vector_opt  # noqa: E402
+from acs.sim.dynamics import ldl_solver, plant_dynamics  # noqa: E402
 from acs.sim.open_loop import OpenLoopRun, simulate_open_loop  # noqa: E402
 from tests.model.oracle import kane_accelerations  # noqa: E402
 
@@ -684,16 +692,68 @@ def bench_simulation(quick: bool, T: float, T_p: float) -> None:
 
 
 # ---------------------------------------------------------------------------- main
+def bench_speed_terms(quick: bool) -> None:
+    section("5. seed satellite RHS: closed-form speed terms vs automatic differentiation")
+    sc = load_model(MODEL)
+    slew = load_scenario(ROOT / "designs" / "scenarios" / "slew_30deg.toml", orbit=sc.orbit)
+    wheels = slew.actuators.wheels.wheel_set()
+    K, rounds = 200, (11 if quick else 101)
+    rng = np.random.default_rng(0)
+    built = {}
+    for ad in (False, True):
+        plant = NonlinearPlant(sc, gravity_gradient=False, wheels=wheels, ad_reference=ad)
+        L = plant.layout
+        x = plant.initial_state()
+        x[L.s] = rng.normal(size=L.ns) * 0.01
+        x[L.u] = rng.normal(size=L.nu) * 0.01
+        x[L.wheels] = rng.normal(size=L.n_wheels)
+        w = rng.normal(size=L.nw) * 0.1
+        dyn = plant_dynamics(plant)
+        f_map, compiled = compile_function(dyn.f_graph.map(K, "serial"), opt=vector_opt())
+        X, W = np.tile(x[:, None], (1, K)), np.tile(w[:, None], (1, K))
+        f_map(X, W)
+        built[ad] = (plant, dyn, f_map, compiled, X, W)
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for _ in range(rounds):
+        for ad, (_p, _d, f_map, _c, X, W) in built.items():
+            t0 = time.perf_counter()
+            f_map(X, W)
+            times[ad].append((time.perf_counter() - t0) / K)
+    per = {ad: statistics.median(v) for ad, v in times.items()}
+    x0, w0 = built[False][4][:, 0], built[False][5][:, 0]
+    xd = {ad: np.array(b[1].f(x0, w0)).ravel() for ad, b in built.items()}
+    diff = np.max(np.abs(xd[False] - xd[True])) / np.max(np.abs(xd[True]))
+    n_ldl = ldl_solver(built[False][0].layout.nu).n_instructions()
+    for ad, label in ((True, "AD reference"), (False, "closed form (default)")):
+        plant, _d, _f, compiled, *_ = built[ad]
+        print(
+            f"{label:>22}: f_mass_rhs {plant.f_mass_rhs.n_instructions():>6} casadi instructions "
+            f"(+ LDL^T {n_ldl}); compiled x_dot {fmt_t(per[ad])} per call "
+            f"(median of {rounds} x {K}{'' if compiled else ', NOT compiled'})"
+        )
+    print(f"x_dot agreement: {diff:.1e} relative")
+    SUMMARY.append(
+        (
+            "5 seed RHS closed form",
+            f"{fmt_t(per[False])}/call",
+            f"AD {fmt_t(per[True])}/call",
+            f"{per[True] / per[False]:.2f}x; instructions "
+            f"{built[True][0].f_mass_rhs.n_instructions()} -> "
+            f"{built[False][0].f_mass_rhs.n_instructions()}",
+        )
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="short horizons, fewer repeats (< 2 min)")
     p.add_argument("--horizon", type=float, help="acs simulation horizon, s (1000; quick 100)")
     p.add_argument("--peer-horizon", type=float, help="solve_ivp horizon, s (20; quick 2)")
-    p.add_argument("--only", type=int, nargs="*", choices=(1, 2, 3, 4), help="sections to run")
+    p.add_argument("--only", type=int, nargs="*", choices=(1, 2, 3, 4, 5), help="sections to run")
     args = p.parse_args(argv)
     T = args.horizon or (100.0 if args.quick else 1000.0)
     T_p = args.peer_horizon or (2.0 if args.quick else 20.0)
-    only = set(args.only or (1, 2, 3, 4))
+    only = set(args.only or (1, 2, 3, 4, 5))
     t_start = time.perf_counter()
     import os
 
@@ -714,6 +774,8 @@ def main(argv: list[str] | None = None) -> int:
         bench_linearise(args.quick)
     if 4 in only:
         bench_simulation(args.quick, T, T_p)
+    if 5 in only:
+        bench_speed_terms(args.quick)
     section("summary (ratio = peer / acs unless stated; nothing is asserted)")
     w0 = max(len(r[0]) for r in SUMMARY)
     w1 = max(len(r[1]) for r in SUMMARY)
