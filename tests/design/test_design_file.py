@@ -172,11 +172,7 @@ BAD = [
     ),
     (
         "seed_pd_notch.toml",
-        {
-            'quantity = "modulus_margin"\nmin = 0.5': (
-                'quantity = "modulus_margin"\nmin = 0.5\nover = "hinge"'
-            )
-        },
+        {'over = "hinge_angles"': 'over = "hinge"'},
         "over must be one of 'hinge_angles', got 'hinge'",
     ),
     (
