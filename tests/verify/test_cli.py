@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -196,7 +195,6 @@ def test_bad_scenario_and_design_exit_2(tmp_path, capsys) -> None:
     assert "no [controller] table" in capsys.readouterr().err
     design = tmp_path / "design.toml"
     design.write_text('schema_version = 1\nmodel = "seed_sat.toml"\n')
-    if importlib.util.find_spec("acs.io.design_file") is not None:
-        pytest.skip("design files exist now: covered by the design tests")
     assert main(["verify", str(design), "--scenario", str(s)]) == 2
-    assert "design files are not supported" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "missing required key" in err and str(design) in err and "Traceback" not in err
