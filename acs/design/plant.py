@@ -40,13 +40,13 @@ from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
-import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
 from acs.model.linear_analytic import SecondOrder
 from acs.model.linearise import LinearModel
 from acs.model.modes import SystemModes, system_modes
+from acs.verify.sampled import zoh_integrals
 
 FloatArray = NDArray[np.float64]
 
@@ -269,16 +269,6 @@ class SampledPlant:
         return Phi, G, Gd, Ga, names
 
 
-def _zoh(A: FloatArray, B: FloatArray, t: float) -> tuple[FloatArray, FloatArray]:
-    """``(e^{At}, int_0^t e^{As} ds B)`` by one block exponential."""
-    n, m = B.shape
-    blk = np.zeros((n + m, n + m))
-    blk[:n, :n] = A * t
-    blk[:n, n:] = B * t
-    E = sla.expm(blk)
-    return E[:n, :n], E[:n, n:]
-
-
 def sample(plant: DesignPlant, *, dt: float, delay: float = 0.0) -> SampledPlant:
     """Discretise ``plant`` (module docstring). ``0 <= delay <= dt``."""
     dt, delay = float(dt), float(delay)
@@ -291,11 +281,11 @@ def sample(plant: DesignPlant, *, dt: float, delay: float = 0.0) -> SampledPlant
     Bu = plant.input_matrix(TORQUE)
     Bd = plant.input_matrix(DISTURBANCE)
     Ba = plant.input_matrix(ALPHA_REF)
-    Phi, Gfull = _zoh(A, np.hstack([Bu, Bd, Ba]), dt)
+    Phi, Gfull = zoh_integrals(A, np.hstack([Bu, Bd, Ba]), dt)
     Gu, Gd, Ga = Gfull[:, 0:3], Gfull[:, 3:6], Gfull[:, 6:9]
     if delay > 0.0:
-        E1, G0 = _zoh(A, Bu, dt - delay)
-        _, Gtau = _zoh(A, Bu, delay)
+        E1, G0 = zoh_integrals(A, Bu, dt - delay)
+        _, Gtau = zoh_integrals(A, Bu, delay)
         G1 = E1 @ Gtau
     else:
         G0, G1 = Gu, np.zeros_like(Gu)

@@ -122,7 +122,9 @@ _PANEL_KEYS = (
     "n_y",
     "n_modes",
 )
-_INTERFACE_KEYS = (
+#: Keys of an interface (effective-mass) description, inline or in JSON
+#: (:mod:`acs.io.nastran.interface_file` writes the same format).
+INTERFACE_KEYS = (
     "mass_kg",
     "first_moment_kgm",
     "inertia_kgm2",
@@ -457,7 +459,7 @@ def _read_nodal_file(path: Path, t: Table, *, zeta: float) -> NodalModes:
 
 def _read_interface(t: Table, *, zeta: float) -> InterfaceModes:
     t.check_keys(
-        _INTERFACE_KEYS,
+        INTERFACE_KEYS,
         required=(
             "mass_kg",
             "first_moment_kgm",

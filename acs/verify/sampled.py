@@ -27,7 +27,7 @@ from acs.errors import AcsInputError
 from acs.model.attitude import FloatArray
 
 
-def _int_exp(A: FloatArray, B: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
+def zoh_integrals(A: FloatArray, B: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
     """``(e^{A s}, int_0^s e^{A r} dr B)``."""
     n, m = B.shape
     M = np.zeros((n + m, n + m))
@@ -69,7 +69,7 @@ def sample_plant(
     D = np.asarray(sys.D, float)[np.ix_(iy, iu)]
     n, m = B.shape
     tau = delay * dt
-    Phi, Gam = _int_exp(A, B, dt)
+    Phi, Gam = zoh_integrals(A, B, dt)
     states = list(sys.state_labels)
     if tau == 0.0:
         return ct.ss(
@@ -83,8 +83,8 @@ def sample_plant(
             states=states,
             name=f"{sys.name}_sampled",
         )
-    E0, G0 = _int_exp(A, B, dt - tau)
-    _, Gtau = _int_exp(A, B, tau)
+    E0, G0 = zoh_integrals(A, B, dt - tau)
+    _, Gtau = zoh_integrals(A, B, tau)
     G1 = E0 @ Gtau
     Ad = np.block([[Phi, G1], [np.zeros((m, n)), np.zeros((m, m))]])
     Bd = np.vstack([G0, np.eye(m)])

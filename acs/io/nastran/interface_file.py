@@ -25,18 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from acs.errors import DataFileError, ModelError
+from acs.io.model_file import INTERFACE_KEYS
 from acs.model.spec import InterfaceModes
-
-_KEYS = (
-    "mass_kg",
-    "first_moment_kgm",
-    "inertia_kgm2",
-    "modal_mass",
-    "participation_t",
-    "participation_r",
-    "frequencies_hz",
-    "damping",
-)
 
 
 def write_interface_json(path: Path | str, modes: InterfaceModes) -> None:
@@ -66,7 +56,7 @@ def read_interface_json(path: Path | str) -> InterfaceModes:
         raise DataFileError(f"not a readable JSON file ({exc})", where=str(path)) from None
     if not isinstance(doc, dict):
         raise DataFileError("expected a JSON object", where=str(path))
-    missing = [k for k in _KEYS if k not in doc]
+    missing = [k for k in INTERFACE_KEYS if k not in doc]
     if missing:
         raise DataFileError(f"missing keys {missing}; have {sorted(doc)}", where=str(path))
     try:
