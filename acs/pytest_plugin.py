@@ -53,6 +53,7 @@ class DesignCheckFailure(Exception):
 class DesignFile(pytest.File):
     """One design file: its requirements and checks as items."""
 
+    _spec: Any = None
     _check: Any = None
     _error: BaseException | None = None
 
@@ -64,6 +65,7 @@ class DesignFile(pytest.File):
             spec = load_spec(self.path, need_requirements=True)
         except AcsInputError as exc:
             raise self.CollectError(f"acs: {exc}") from None
+        self._spec = spec
         for r in spec.requirements:
             yield DesignItem.from_parent(self, name=r.id)
         for name in ("stable-design-plant", "stable-full-model", "baseline"):
@@ -71,14 +73,14 @@ class DesignFile(pytest.File):
 
     def outcome(self) -> Any:
         """The :class:`acs.cli.reviewing.DesignCheck` of this file (computed once)."""
-        from acs.cli.reviewing import check_file
+        from acs.cli.reviewing import check_spec
 
         if self._error is not None:
             raise self._error
         if self._check is None:
             try:
                 fly = not self.config.getoption("acs_no_fly")
-                self._check = check_file(self.path, fly=fly)
+                self._check = check_spec(self._spec, fly=fly)
             except BaseException as exc:
                 self._error = exc
                 raise

@@ -21,6 +21,8 @@ import sys
 import time
 from pathlib import Path
 
+from acs.cli.common import add_progress_arg
+
 NAME = "check"
 HELP = "check requirements and margin regressions of design files against their baselines"
 
@@ -34,17 +36,12 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--junit", type=Path, metavar="FILE", help="also write JUnit XML")
     p.add_argument("--no-fly", action="store_true", help="skip flights (scenario requirements)")
     p.add_argument("--json", action="store_true", help="print the outcome as JSON")
-    p.add_argument(
-        "--progress",
-        choices=("auto", "always", "never"),
-        default="auto",
-        help="progress bar on stderr (auto: on a terminal)",
-    )
+    add_progress_arg(p)
 
 
 def run(args: argparse.Namespace) -> int:
     from acs.cli.report import progress_for
-    from acs.cli.reviewing import check_file, load_spec, update_baseline
+    from acs.cli.reviewing import check_spec, load_spec, update_baseline
     from acs.errors import AcsInputError
     from acs.io.junit_file import write_junit
 
@@ -54,17 +51,17 @@ def run(args: argparse.Namespace) -> int:
         raise AcsInputError("--baseline must be a baseline JSON file", where=str(args.baseline))
     if args.update_baseline and args.no_fly:
         raise AcsInputError("--update-baseline needs the flights: drop --no-fly")
-    for p in args.designs:  # bad input first, before the computation
-        load_spec(p, need_requirements=True)
+    # bad input first, before the computation
+    specs = [load_spec(p, need_requirements=True) for p in args.designs]
     failed = False
     suites, outcomes = [], []
-    for path in args.designs:
+    for path, spec in zip(args.designs, specs, strict=True):
         t0 = time.perf_counter()
         baseline = args.baseline
         if args.update_baseline and baseline is not None and not baseline.exists():
             baseline = None  # created below at this path
-        chk = check_file(
-            path,
+        chk = check_spec(
+            spec,
             baseline=baseline,
             fly=not args.no_fly,
             progress=progress_for(path.stem, args.progress),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -80,22 +81,42 @@ def _default(o: object) -> object:
     raise TypeError(type(o).__name__)
 
 
-class Progress:
-    """A terminal progress bar on stderr, shown only for runs longer than ~2 s on a TTY."""
+class ProgressBar:
+    """A one-line progress bar on stderr, shown once a run has taken ``after`` seconds."""
 
-    def __init__(self, label: str, *, enabled: bool = True) -> None:
-        import time
+    def __init__(self, label: str, *, mode: str, after: float = 1.0) -> None:
+        self.label = label
+        self.enabled = mode == "always" or (mode == "auto" and sys.stderr.isatty())
+        self.after = 0.0 if mode == "always" else after
+        self.t0 = time.perf_counter()
+        self.last = -1.0
+        self.shown = False
 
-        self.label, self._t0, self._time = label, time.monotonic(), time.monotonic
-        self.enabled = enabled and sys.stderr.isatty()
-        self._shown = False
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self.enabled or (self._time() - self._t0 < 2.0 and done < total):
+    def __call__(self, fraction: float) -> None:
+        if not self.enabled:
             return
-        frac = done / max(total, 1)
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r{self.label} [{bar:<30}] {100 * frac:5.1f} %")
-        self._shown = True
-        if done >= total:
+        elapsed = time.perf_counter() - self.t0
+        if fraction < 1.0 and (elapsed < self.after or elapsed - self.last < 0.2):
+            return
+        self.last = elapsed
+        width = 30
+        done = int(round(width * fraction))
+        eta = elapsed * (1.0 - fraction) / fraction if fraction > 0 else 0.0
+        sys.stderr.write(
+            f"\r{self.label} [{'#' * done}{'.' * (width - done)}] "
+            f"{100 * fraction:5.1f}%  {elapsed:6.1f} s  eta {eta:6.1f} s"
+        )
+        if fraction >= 1.0:
             sys.stderr.write("\n")
+        sys.stderr.flush()
+        self.shown = True
+
+
+def add_progress_arg(parser: argparse.ArgumentParser) -> None:
+    """The ``--progress {auto,always,never}`` option of the long-running commands."""
+    parser.add_argument(
+        "--progress",
+        choices=("auto", "always", "never"),
+        default="auto",
+        help="progress bar on stderr (auto: on a terminal, runs > 1 s)",
+    )

@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from acs.cli.common import add_progress_arg
+
 NAME = "report"
 HELP = "design-review report of design files: HTML, PDF and margins.json"
 
@@ -33,12 +35,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     p.add_argument("--no-fly", action="store_true", help="skip the nonlinear flights")
     p.add_argument("--json", action="store_true", help="print the summaries as JSON")
-    p.add_argument(
-        "--progress",
-        choices=("auto", "always", "never"),
-        default="auto",
-        help="progress bar on stderr (auto: on a terminal)",
-    )
+    add_progress_arg(p)
 
 
 def _out_dir(args: argparse.Namespace, name: str) -> Path:
@@ -69,9 +66,9 @@ def summary_table(rows: list[list[str]], head: list[str]) -> str:
 
 
 def progress_for(name: str, mode: str):  # noqa: ANN201
-    from acs.cli.verify import ProgressBar
+    from acs.cli.common import ProgressBar
 
-    bar = ProgressBar(name, mode=mode, after=0.0 if mode == "always" else 1.0)
+    bar = ProgressBar(name, mode=mode)
 
     def say(stage: str, fraction: float) -> None:
         bar.label = f"{name}: {stage:<22.22}"
@@ -82,7 +79,7 @@ def progress_for(name: str, mode: str):  # noqa: ANN201
 
 def run(args: argparse.Namespace) -> int:
     from acs import __version__
-    from acs.cli.reviewing import compare_baseline, load_spec, review_file
+    from acs.cli.reviewing import compare_baseline, load_spec, review_spec
     from acs.io.review_file import baseline_path
     from acs.report import write_report
     from acs.report.html import REQ_HEAD, requirement_rows
@@ -92,10 +89,10 @@ def run(args: argparse.Namespace) -> int:
     outs = [_out_dir(args, s.name) for s in specs]
     failed = False
     summaries = []
-    for path, out in zip(args.designs, outs, strict=True):
+    for path, spec, out in zip(args.designs, specs, outs, strict=True):
         t0 = time.perf_counter()
-        spec, review, inputs = review_file(
-            path, fly=not args.no_fly, progress=progress_for(path.stem, args.progress)
+        review, inputs = review_spec(
+            spec, fly=not args.no_fly, progress=progress_for(path.stem, args.progress)
         )
         bpath = baseline_path(spec)
         comparison, _ = compare_baseline(spec, review, bpath)

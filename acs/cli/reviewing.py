@@ -56,25 +56,23 @@ def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
 CHECK_SETTINGS = ReviewSettings(hinge_sweep=False, dispersion_sweep=(), step_deg=0.0)
 
 
-def review_file(
-    path: Path,
+def review_spec(
+    spec: DesignSpec,
     *,
     fly: bool = True,
     progress: Callable[[str, float], None] | None = None,
-    need_requirements: bool = True,
     settings: ReviewSettings | None = None,
-) -> tuple[DesignSpec, DesignReview, dict[str, str]]:
-    """Load the design file, its model and scenarios; review it; hash its inputs."""
+) -> tuple[DesignReview, dict[str, str]]:
+    """Load the design's model and scenarios; review it; hash its inputs."""
     from acs.io.model_file import load_model
     from acs.io.review_file import input_hashes
     from acs.io.scenario_file import load_scenario
 
-    spec = load_spec(path, need_requirements=need_requirements)
     sc = load_model(spec.model_path)
     scenarios = [load_scenario(p, orbit=sc.orbit) for p in spec.scenario_paths] if fly else []
     settings = replace(settings or ReviewSettings(), fly=fly)
     review = review_design(spec, sc, scenarios, settings=settings, progress=progress)
-    return spec, review, input_hashes(spec)
+    return review, input_hashes(spec)
 
 
 def tolerances(spec: DesignSpec) -> dict[str, Tolerance]:
@@ -136,23 +134,22 @@ def items_of(
     return tuple(items)
 
 
-def check_file(
-    path: Path,
+def check_spec(
+    spec: DesignSpec,
     *,
     baseline: Path | None = None,
     fly: bool = True,
     progress: Callable[[str, float], None] | None = None,
 ) -> DesignCheck:
-    """Review the design file and compare it against its baseline."""
+    """Review a design (loaded with :func:`load_spec`) and compare it against its baseline."""
     from acs.io.review_file import baseline_path, read_baseline
 
-    spec = load_spec(path, need_requirements=True)
     bpath = Path(baseline) if baseline is not None else baseline_path(spec)
     if baseline is not None and not bpath.exists():
         raise AcsInputError("baseline file not found", where=str(bpath))
     # a bad baseline is bad input: refused before the computation
     old = read_baseline(bpath, design=spec.name) if bpath.exists() else None
-    spec, review, inputs = review_file(path, fly=fly, progress=progress, settings=CHECK_SETTINGS)
+    review, inputs = review_spec(spec, fly=fly, progress=progress, settings=CHECK_SETTINGS)
     comparison, old = compare_baseline(spec, review, bpath, old)
     return DesignCheck(
         spec=spec,
@@ -187,11 +184,11 @@ def without_baseline_item(check: DesignCheck, note: str) -> DesignCheck:
 __all__ = [
     "CheckItem",
     "DesignCheck",
-    "check_file",
+    "check_spec",
     "compare_baseline",
     "items_of",
     "load_spec",
-    "review_file",
+    "review_spec",
     "update_baseline",
     "without_baseline_item",
 ]

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.cli.common import Progress, output_path, print_json
+from acs.cli.common import ProgressBar, output_path, print_json
 from acs.io.model_file import load_model
 from acs.io.openloop_file import load_openloop
 from acs.sim.open_loop import simulate_open_loop
@@ -40,7 +40,8 @@ def run(args: argparse.Namespace) -> int:
 
         run_ = replace(run_, step=args.step)
     t0 = time.perf_counter()
-    res = simulate_open_loop(plant, run_, progress=Progress("simulate", enabled=not args.json))
+    bar = ProgressBar("simulate", mode="never" if args.json else "auto", after=2.0)
+    res = simulate_open_loop(plant, run_, progress=lambda done, total: bar(done / max(total, 1)))
     elapsed = time.perf_counter() - t0
     names, data = res.columns()
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -14,10 +14,10 @@ import argparse
 import importlib
 import json
 import sys
-import time
 import tomllib
 from pathlib import Path
 
+from acs.cli.common import ProgressBar, add_progress_arg
 from acs.errors import AcsInputError
 
 NAME = "verify"
@@ -46,43 +46,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
     parser.add_argument("--seed", type=int, help="noise seed (default: the scenario's)")
-    parser.add_argument(
-        "--progress",
-        choices=("auto", "always", "never"),
-        default="auto",
-        help="progress bar on stderr (auto: on a terminal, runs > 1 s)",
-    )
-
-
-class ProgressBar:
-    """A one-line progress bar on stderr, shown once a run has taken ``after`` seconds."""
-
-    def __init__(self, label: str, *, mode: str, after: float = 1.0) -> None:
-        self.label = label
-        self.enabled = mode == "always" or (mode == "auto" and sys.stderr.isatty())
-        self.after = 0.0 if mode == "always" else after
-        self.t0 = time.perf_counter()
-        self.last = -1.0
-        self.shown = False
-
-    def __call__(self, fraction: float) -> None:
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.t0
-        if fraction < 1.0 and (elapsed < self.after or elapsed - self.last < 0.2):
-            return
-        self.last = elapsed
-        width = 30
-        done = int(round(width * fraction))
-        eta = elapsed * (1.0 - fraction) / fraction if fraction > 0 else 0.0
-        sys.stderr.write(
-            f"\r{self.label} [{'#' * done}{'.' * (width - done)}] "
-            f"{100 * fraction:5.1f}%  {elapsed:6.1f} s  eta {eta:6.1f} s"
-        )
-        if fraction >= 1.0:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-        self.shown = True
+    add_progress_arg(parser)
 
 
 def _read_toml(path: Path) -> dict[str, object]:
