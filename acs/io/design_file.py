@@ -50,6 +50,7 @@ from acs.io.toml_schema import Table, show, type_name
 from acs.model.linearise import Reference
 from acs.model.plant import Truncation
 from acs.model.truncation import TruncationRule
+from acs.review.baseline import DEFAULT_TOLERANCES
 from acs.verify.actuators import ActuatorSet
 from acs.verify.sensors import SensorSuite
 
@@ -460,25 +461,8 @@ def _scenarios(t: DesignTable, base_dir: Path) -> tuple[Path, ...]:
     return tuple((Path(base_dir) / s).resolve() for s in v)
 
 
-#: Quantities a ``[check.tolerances]`` entry may name (acs.review.baseline's defaults).
-TOLERANCE_NAMES = (
-    "gain_margin_db",
-    "gain_reduction_margin_db",
-    "disk_gain_margin_db",
-    "phase_margin_deg",
-    "delay_margin_s",
-    "modulus_margin",
-    "disk_margin",
-    "attenuation_db",
-    "flexible_attenuation_db",
-    "settling_time_s",
-    "overshoot_percent",
-    "pointing_error_deg",
-    "torque_peak_Nm",
-    "torque_rms_Nm",
-    "momentum_peak_Nms",
-    "saturation_time_s",
-)
+#: Quantities a ``[check.tolerances]`` entry may name (those with a default tolerance).
+TOLERANCE_NAMES = tuple(DEFAULT_TOLERANCES)
 
 
 def _check(t: DesignTable, base_dir: Path) -> CheckSpec:

@@ -22,10 +22,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from acs.analysis.results import Result
 from acs.errors import AcsInputError
-from acs.review.review import DesignReview
+from acs.review.requirements import format_value
+
+if TYPE_CHECKING:  # the design-file reader imports the tolerance names: keep this light
+    from acs.review.review import DesignReview
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -113,12 +117,8 @@ class Comparison(Result):
         return not self.regressions
 
 
-def _fmt(v: float | None) -> str:
-    if v is None:
-        return "n/a"
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return f"{v:.6g}"
+def _fmt6(v: float | None) -> str:
+    return format_value(v, digits=6)
 
 
 def _cap(q: str, v: float) -> float:
@@ -160,7 +160,7 @@ def compare(
                     new=None,
                     tolerance=tol.of(o),
                     kind="regressed" if unstable else "missing",
-                    message=f"{design}: {key} was {_fmt(o)}, {why}",
+                    message=f"{design}: {key} was {_fmt6(o)}, {why}",
                 )
             )
             continue
@@ -185,7 +185,7 @@ def compare(
                     new=n,
                     tolerance=t,
                     kind=kind,
-                    message=f"{design}: {key} {kind}: {_fmt(o)} -> {_fmt(n)} (tolerance {t:.3g})",
+                    message=f"{design}: {key} {kind}: {_fmt6(o)} -> {_fmt6(n)} (tolerance {t:.3g})",
                 )
             )
     for key, n in new.items():
@@ -197,7 +197,7 @@ def compare(
                     new=n,
                     tolerance=0.0,
                     kind="new",
-                    message=f"{design}: {key} = {_fmt(n)} is not in the baseline",
+                    message=f"{design}: {key} = {_fmt6(n)} is not in the baseline",
                 )
             )
     order = {"regressed": 0, "missing": 1, "improved": 2, "new": 3}

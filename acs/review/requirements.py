@@ -115,19 +115,20 @@ def _ok(value: float, r: Requirement) -> bool:
     return value >= r.limit if r.sense == "min" else value <= r.limit
 
 
-def _fmt(v: float | None) -> str:
+def format_value(v: float | None, digits: int = 4) -> str:
+    """A value for a message: ``n/a`` for None, ``inf``/``-inf``, else ``digits`` significant."""
     if v is None:
         return "n/a"
     if math.isinf(v):
         return "inf" if v > 0 else "-inf"
-    return f"{v:.4g}"
+    return f"{v:.{digits}g}"
 
 
 def _verdict(r: Requirement, value: float | None, worst: str, passed: bool, why: str = "") -> str:
     op = ">=" if r.sense == "min" else "<="
     unit = UNITS[r.quantity]
     where = f" ({worst})" if worst else ""
-    head = f"{r.id}: {r.quantity.key} = {_fmt(value)}{' ' + unit if unit else ''}{where}"
+    head = f"{r.id}: {r.quantity.key} = {format_value(value)}{' ' + unit if unit else ''}{where}"
     tail = f", required {op} {r.limit:g}"
     return head + tail + (f"; {why}" if why else "")
 
@@ -359,5 +360,6 @@ __all__ = [
     "dispersion_of",
     "evaluate_loop_requirement",
     "evaluate_scenario_requirement",
+    "format_value",
     "scenario_value",
 ]
