@@ -138,6 +138,22 @@ def _result(
     )
 
 
+def _refine_peak(
+    g: Callable[[float], float], omega: FloatArray, i: int, best: float, rtol: float
+) -> tuple[float, float]:
+    """Maximise ``g`` between the grid neighbours of its grid maximum ``omega[i]`` (value
+    ``best``); the larger of the two and its frequency."""
+    w_best = float(omega[i])
+    a, b = omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)]
+    if b > a:
+        r = minimize_scalar(
+            lambda w: -g(w), bounds=(a, b), method="bounded", options={"xatol": rtol * b}
+        )
+        if -r.fun > best:
+            return float(-r.fun), float(r.x)
+    return best, w_best
+
+
 def siso_disk_margin(
     f: Callable[[FloatArray], ComplexArray],
     omega: FloatArray,
@@ -159,17 +175,9 @@ def siso_disk_margin(
     m = inv_alpha(f(omega))
     m = np.where(np.isnan(m), -np.inf, m)
     i = int(np.argmax(m))
-    best, w_best = float(m[i]), float(omega[i])
-    a, b = omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)]
-    if b > a:
-        r = minimize_scalar(
-            lambda w: -float(inv_alpha(f(np.array([w])))[0]),
-            bounds=(a, b),
-            method="bounded",
-            options={"xatol": 1e-12 * b},
-        )
-        if -r.fun > best:
-            best, w_best = float(-r.fun), float(r.x)
+    best, w_best = _refine_peak(
+        lambda w: float(inv_alpha(f(np.array([w])))[0]), omega, i, float(m[i]), 1e-12
+    )
     with np.errstate(divide="ignore"):
         curve = np.where(np.isfinite(m), 1.0 / m, np.nan)  # skipped points: nan
     alpha = 1.0 / best if best > 0.0 else float("inf")
@@ -272,26 +280,14 @@ def multiloop_disk_margin(
             Ms = (d[None, :, None] * M[rest]) / d[None, None, :]
             ub[rest] = np.minimum(ub[rest], np.linalg.svd(Ms, compute_uv=False)[:, 0])
     curve_inv = ub
-    w_best = float(omega[ib])
-    a, b = omega[max(ib - 1, 0)], omega[min(ib + 1, omega.size - 1)]
-    if b > a and n > 1:
-        r = minimize_scalar(
-            lambda w: -mu_upper_bound(m_of(F(np.array([w])))[0], xb)[0],
-            bounds=(a, b),
-            method="bounded",
-            options={"xatol": 1e-10 * b},
+    if n > 1:
+        best, w_best = _refine_peak(
+            lambda w: mu_upper_bound(m_of(F(np.array([w])))[0], xb)[0], omega, ib, best, 1e-10
         )
-        if -r.fun > best:
-            best, w_best = float(-r.fun), float(r.x)
-    elif b > a:
-        r = minimize_scalar(
-            lambda w: -float(abs(m_of(F(np.array([w])))[0, 0, 0])),
-            bounds=(a, b),
-            method="bounded",
-            options={"xatol": 1e-12 * b},
+    else:
+        best, w_best = _refine_peak(
+            lambda w: float(abs(m_of(F(np.array([w])))[0, 0, 0])), omega, ib, best, 1e-12
         )
-        if -r.fun > best:
-            best, w_best = float(-r.fun), float(r.x)
     with np.errstate(divide="ignore"):
         curve = 1.0 / curve_inv
     alpha = 1.0 / best if best > 0.0 else float("inf")
