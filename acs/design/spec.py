@@ -293,9 +293,14 @@ class DesignSpec:
 
         key = id(sc)
         if key not in self._cache:
-            self._cache.clear()
-            self._cache[key] = (sc, design(self, sc))
+            self.remember_design(sc, design(self, sc))
         return self._cache[key][1].new_controller()  # type: ignore[index]
+
+    def remember_design(self, sc: Spacecraft, designed: object) -> None:
+        """Let :meth:`build_controller` reuse a design of this spec on ``sc`` already made
+        (one design per model is kept)."""
+        self._cache.clear()
+        self._cache[id(sc)] = (sc, designed)
 
     def __post_init__(self) -> None:
         kinds = {

@@ -296,8 +296,7 @@ def review_design(
 
     say("design", 0.0)
     d = design(spec, sc)
-    spec._cache.clear()  # the flights' controllers reuse this design (DesignSpec.build_controller)
-    spec._cache[id(sc)] = (sc, d)
+    spec.remember_design(sc, d)  # the flights' controllers reuse this design
     mark("design", 0.1)
     plant = d.loop_plant()
     loop = _loop(d, plant)
