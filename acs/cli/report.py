@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
             spec, fly=not args.no_fly, progress=progress_for(path.stem, args.progress)
         )
         bpath = baseline_path(spec)
-        comparison, _ = compare_baseline(spec, review, bpath)
+        comparison = compare_baseline(spec, review, bpath)
         files = write_report(
             review,
             out,

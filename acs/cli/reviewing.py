@@ -32,7 +32,6 @@ class DesignCheck:
     review: DesignReview
     comparison: Comparison | None
     baseline: Path
-    baseline_values: BaselineValues | None
     items: tuple[CheckItem, ...]
     inputs: dict[str, str]
 
@@ -81,16 +80,16 @@ def tolerances(spec: DesignSpec) -> dict[str, Tolerance]:
 
 def compare_baseline(
     spec: DesignSpec, review: DesignReview, baseline: Path, old: BaselineValues | None = None
-) -> tuple[Comparison | None, BaselineValues | None]:
+) -> Comparison | None:
     """Compare against ``baseline`` (``old``: already read) if the file exists."""
     from acs.io.review_file import read_baseline
 
     if old is None:
         if not baseline.exists():
-            return None, None
+            return None
         old = read_baseline(baseline, design=spec.name)
     new = review_values(review)
-    c = compare(
+    return compare(
         spec.name,
         old.values,
         new.values,
@@ -99,7 +98,6 @@ def compare_baseline(
         tolerances=tolerances(spec),
         unstable=not review.analysis.stability.stable,
     )
-    return c, old
 
 
 def items_of(
@@ -150,13 +148,12 @@ def check_spec(
     # a bad baseline is bad input: refused before the computation
     old = read_baseline(bpath, design=spec.name) if bpath.exists() else None
     review, inputs = review_spec(spec, fly=fly, progress=progress, settings=CHECK_SETTINGS)
-    comparison, old = compare_baseline(spec, review, bpath, old)
+    comparison = compare_baseline(spec, review, bpath, old)
     return DesignCheck(
         spec=spec,
         review=review,
         comparison=comparison,
         baseline=bpath,
-        baseline_values=old,
         items=items_of(review, comparison, bpath),
         inputs=inputs,
     )
@@ -176,11 +173,6 @@ def update_baseline(check: DesignCheck) -> Path:
     )
 
 
-def without_baseline_item(check: DesignCheck, note: str) -> DesignCheck:
-    items = tuple(i for i in check.items if i.name != "baseline")
-    return replace(check, items=items + (CheckItem("baseline", True, note, skipped=True),))
-
-
 __all__ = [
     "CheckItem",
     "DesignCheck",
@@ -190,5 +182,4 @@ __all__ = [
     "load_spec",
     "review_spec",
     "update_baseline",
-    "without_baseline_item",
 ]
