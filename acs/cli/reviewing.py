@@ -35,10 +35,6 @@ class DesignCheck:
     items: tuple[CheckItem, ...]
     inputs: dict[str, str]
 
-    @property
-    def passed(self) -> bool:
-        return all(i.passed for i in self.items if not i.skipped)
-
 
 def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
     from acs.io.design_file import load_design

@@ -144,12 +144,6 @@ class DesignReview:
     def passed(self) -> bool:
         return all(r.passed for r in self.requirements) and all(c.passed for c in self.checks)
 
-    def flight(self, scenario: str) -> Flight:
-        for f in self.flights:
-            if f.scenario == scenario:
-                return f
-        raise KeyError(scenario)
-
     def margins(self) -> dict[str, float]:
         """Flat margins of the design-plant loop, every one "larger is better": per loop point
         and channel (``input.T_x.phase_margin_deg``...), multiloop (``input.mimo.disk_margin``)
