@@ -218,10 +218,10 @@ def _step(
         x[plant_states.index(name)] = -step[i]  # a reference step = an initial error
     n = int(round(s.step_duration_s / d.dt))
     sensors = list(loop.sensors)
-    rows = [sensors.index(t) for t in THETA]
+    C_theta = C[[sensors.index(t) for t in THETA]]
     y = np.zeros((n + 1, 3))
     for k in range(n + 1):
-        y[k] = (C @ x)[rows]
+        y[k] = C_theta @ x
         x = A @ x
     t = np.arange(n + 1) * d.dt
     deg = 180.0 / math.pi
