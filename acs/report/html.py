@@ -12,7 +12,9 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from acs.design.spec import Quantity
 from acs.review.baseline import Comparison
+from acs.review.requirements import UNITS
 from acs.review.review import DesignReview
 
 HZ = 1.0 / (2.0 * math.pi)
@@ -52,25 +54,46 @@ def _disk_gm(d) -> str:  # noqa: ANN001
 
 
 def requirement_rows(review: DesignReview) -> list[list[str]]:
-    """id, quantity, where, required, value, worst, verdict."""
+    """id, quantity, where, required, value, worst, verdict, why.
+
+    Value, worst item and verdict are the binding item's
+    (:class:`acs.review.requirements.RequirementResult`); the value carries its unit (a
+    phase-stabilised mode's PM is in deg under a dB requirement, with its own limit shown
+    beside the requirement's); ``why`` is filled for every failing row.
+    """
     rows = []
     for r in review.requirements:
         op = "≥" if r.sense == "min" else "≤"
         where = r.context.removeprefix("scenario:")
+        own = UNITS[Quantity.from_key(r.quantity)]
+        required = f"{op} {r.limit:g} {own}".strip()
+        if r.binding_limit is not None:
+            required += f" (this item {op} {r.binding_limit:g} {r.unit})".replace(" )", ")")
+        value = fmt(r.value) if r.value is None else f"{fmt(r.value)} {r.unit}".strip()
         rows.append(
             [
                 r.id,
                 r.quantity,
                 where,
-                f"{op} {r.limit:g} {r.unit}".strip(),
-                fmt(r.value),
+                required,
+                value,
                 r.worst,
                 "PASS" if r.passed else "FAIL",
+                r.why if not r.passed or r.binding_limit is not None else "",
             ]
         )
     for c in review.checks:
         rows.append(
-            [c.id, "closed_loop_stable", c.plant, "stable", "", "", "PASS" if c.passed else "FAIL"]
+            [
+                c.id,
+                "closed_loop_stable",
+                c.plant,
+                "stable",
+                "",
+                "",
+                "PASS" if c.passed else "FAIL",
+                "" if c.passed else c.message,
+            ]
         )
     return rows
 
@@ -128,7 +151,7 @@ MARGIN_HEAD = [
     "disk GM dB / PM deg",
     "0 dB crossings",
 ]
-REQ_HEAD = ["id", "quantity", "loops / scenario", "required", "value", "worst", "verdict"]
+REQ_HEAD = ["id", "quantity", "loops / scenario", "required", "value", "worst", "verdict", "why"]
 
 
 def _table(head: Sequence[str], rows: Sequence[Sequence[str]], *, left: int = 1) -> str:

@@ -1,0 +1,156 @@
+"""A requirement row's value, worst item and verdict come from one binding item.
+
+Regression of issue 10: a ``flexible_attenuation_db`` row showed the smallest attenuation of
+the gain-stabilised modes (7.55 dB >= 6, fine) with verdict FAIL, because another mode was
+phase-stabilised at PM 23.9 deg < 30 deg; the reason was only in margins.json. The items are
+built directly (no loop analysis), so the expected rows are known exactly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from acs.analysis.flexible import ModeCase, ModeStabilisation, Stabilisation
+from acs.analysis.freqresp import PlantMode
+from acs.analysis.loop import LoopPoint
+from acs.design.spec import Quantity, Requirement
+from acs.review.requirements import ItemValue, _flexible_items, _result
+
+
+def _mode(name: str, hz: float, kind: Stabilisation, att: float, pm: float | None):  # noqa: ANN202
+    case = ModeCase(
+        freq_scale=0.8,
+        zeta=0.005,
+        channel="T_x",
+        peak_omega=2 * math.pi * hz,
+        peak_db=-att,
+        phase_deg=-170.0,
+        phase_margin_deg=pm,
+    )
+    return ModeStabilisation(
+        mode=PlantMode(index=0, name=name, omega=2 * math.pi * hz, zeta=0.005),
+        at=LoopPoint.INPUT,
+        nominal=case,
+        kind=kind,
+        worst_peak_db=-att,
+        attenuation_db=att,
+        worst_phase_margin_deg=pm,
+        worst_case=case,
+        freq_uncertainty=0.2,
+        zeta_range=(0.0025, 0.005),
+    )
+
+
+def _flex(rule: str = "gain_or_phase", pm: float = 30.0) -> Requirement:
+    params: dict[str, float | str] = {"stabilisation": rule, "frequency_dispersion": 0.2}
+    if rule == "gain_or_phase":
+        params["phase_margin_deg"] = pm
+    return Requirement(
+        id="flex",
+        quantity=Quantity.FLEXIBLE_ATTENUATION_DB,
+        limit=6.0,
+        loops=("T_x", "T_y", "T_z"),
+        params=params,
+    )
+
+
+GAIN = _mode("antenna_q1", 1.2, Stabilisation.GAIN, 7.55, None)
+GAIN_LOW = _mode("panel_q3", 2.5, Stabilisation.GAIN, 4.0, None)
+PHASE = _mode("panel_q1", 0.5, Stabilisation.PHASE, -12.0, 23.9)
+PHASE_OK = _mode("hinge_q1", 0.2, Stabilisation.PHASE, -20.0, 41.0)
+INSIDE = _mode("hinge_q2", 0.05, Stabilisation.PHASE, -40.0, None)
+
+
+def _eval(r: Requirement, modes):  # noqa: ANN001, ANN202
+    return _result(r, _flexible_items(r, modes), context="loop")
+
+
+def test_failing_phase_stabilised_mode_binds_value_worst_and_verdict() -> None:
+    res = _eval(_flex(), [GAIN, PHASE, PHASE_OK])
+    # before the fix: value 7.55 (antenna_q1's attenuation), worst panel_q1, FAIL
+    assert not res.passed
+    assert res.worst == "panel_q1 0.5 Hz"
+    assert res.value == pytest.approx(23.9, abs=0)  # the binding item's own number, unrounded
+    assert res.unit == "deg"
+    assert res.binding_limit == 30.0
+    assert res.why == "phase-stabilised, PM 23.9 deg < 30"
+    assert "23.9 deg" in res.message and "panel_q1" in res.message
+    assert "7.55" not in res.message
+
+
+def test_passing_row_is_the_smallest_attenuation_in_db() -> None:
+    res = _eval(_flex(), [GAIN, PHASE_OK, INSIDE])
+    assert res.passed and res.worst == "antenna_q1 1.2 Hz"
+    assert res.value == 7.55 and res.unit == "dB" and res.binding_limit is None
+
+
+def test_every_mode_phase_stabilised_shows_the_smallest_pm() -> None:
+    res = _eval(_flex(), [PHASE_OK, INSIDE])
+    assert res.passed and res.worst == "hinge_q1 0.2 Hz"
+    assert res.value == 41.0 and res.unit == "deg" and res.binding_limit == 30.0
+    assert res.why == "phase-stabilised, PM 41 deg >= 30"
+
+
+def test_failing_gain_mode_binds_when_it_is_the_worst_shortfall() -> None:
+    """Two failing items: attenuation 4 dB vs 6 (a third short) and PM 23.9 vs 30 (a fifth
+    short): the larger relative shortfall binds."""
+    res = _eval(_flex(), [GAIN, GAIN_LOW, PHASE])
+    assert not res.passed and res.worst == "panel_q3 2.5 Hz"
+    assert res.value == 4.0 and res.unit == "dB"
+    assert res.why == "gain-stabilised, attenuation 4 dB < 6"
+
+
+def test_rule_gain_names_the_not_gain_stabilised_mode() -> None:
+    res = _eval(_flex(rule="gain"), [GAIN, PHASE_OK])
+    assert not res.passed and res.worst == "hinge_q1 0.2 Hz"
+    assert res.value == -20.0 and res.unit == "dB"
+    assert res.why.startswith("not gain-stabilised: peak +20 dB")
+
+
+def test_only_modes_inside_the_bandwidth_have_no_number() -> None:
+    res = _eval(_flex(), [INSIDE])
+    assert res.passed and res.value is None and res.worst == "hinge_q2 0.05 Hz"
+    assert "inside the bandwidth" in res.why
+
+
+def test_generic_items_failing_row_says_why() -> None:
+    r = Requirement(id="pm", quantity=Quantity.PHASE_MARGIN_DEG, limit=30.0, loops=("T_x", "T_y"))
+    items = [
+        ItemValue(item="T_x", value=45.0, passed=True),
+        ItemValue(item="T_y", value=25.0, passed=False),
+    ]
+    res = _result(r, items, context="loop")
+    assert not res.passed and res.worst == "T_y" and res.value == 25.0 and res.unit == "deg"
+    assert res.why == "25 deg < 30"
+    ok = _result(r, items[:1], context="loop")
+    assert ok.passed and ok.why == ""
+
+
+def test_an_unevaluated_item_binds_a_failing_row() -> None:
+    r = Requirement(id="pm", quantity=Quantity.PHASE_MARGIN_DEG, limit=30.0, loops=("T_x",))
+    items = [
+        ItemValue(item="T_x", value=25.0, passed=False),
+        ItemValue(item="90 deg", value=None, passed=False, note="unstable"),
+    ]
+    res = _result(r, items, context="loop over the hinge angle")
+    assert not res.passed and res.worst == "90 deg" and res.value is None
+    assert res.why == "unstable" and "unstable" in res.message
+
+
+def test_report_row_shows_the_binding_item_and_why() -> None:
+    """The table printed by acs report (terminal), the HTML and the PDF share these rows."""
+    from types import SimpleNamespace
+
+    from acs.report.html import REQ_HEAD, requirement_rows
+
+    res = _eval(_flex(), [GAIN, PHASE, PHASE_OK])
+    ok = _eval(_flex(), [GAIN, PHASE_OK])
+    rows = requirement_rows(SimpleNamespace(requirements=[res, ok], checks=[]))  # type: ignore[arg-type]
+    row = dict(zip(REQ_HEAD, rows[0], strict=True))
+    assert row["value"] == "23.9 deg" and row["worst"] == "panel_q1 0.5 Hz"
+    assert row["verdict"] == "FAIL" and row["why"] == "phase-stabilised, PM 23.9 deg < 30"
+    assert row["required"] == "≥ 6 dB (this item ≥ 30 deg)"
+    row = dict(zip(REQ_HEAD, rows[1], strict=True))
+    assert row["value"] == "7.55 dB" and row["verdict"] == "PASS" and row["why"] == ""
