@@ -165,7 +165,10 @@ class Quantity(enum.Enum):
     DISK_MARGIN_DB = ("disk_gain_margin_db", "min", "loop")
     FLEXIBLE_ATTENUATION_DB = ("flexible_attenuation_db", "min", "loop")
     SETTLING_TIME_S = ("settling_time_s", "max", "scenario")
+    TRACKING_SETTLING_TIME_S = ("tracking_settling_time_s", "max", "scenario")
     OVERSHOOT_PERCENT = ("overshoot_percent", "max", "scenario")
+    RISE_TIME_S = ("rise_time_s", "max", "scenario")
+    PEAK_TIME_S = ("peak_time_s", "max", "scenario")
     POINTING_ERROR_DEG = ("pointing_error_deg", "max", "scenario")
     TORQUE_PEAK_NM = ("torque_peak_Nm", "max", "scenario")
     TORQUE_RMS_NM = ("torque_rms_Nm", "max", "scenario")
@@ -212,8 +215,8 @@ class Requirement:
     params : mapping
         Further parameters, e.g. ``frequency_dispersion`` (relative, 0.2 = +-20 %),
         ``stabilisation`` (``"gain"`` or ``"gain_or_phase"``), ``band_deg`` (settling
-        band), ``metric`` (``peak``/``rms``/``ape``/``rpe``), ``signal``, ``window_s``,
-        ``after_s``.
+        band of ``settling_time_s`` and ``tracking_settling_time_s``), ``metric``
+        (``peak``/``rms``/``ape``/``rpe``), ``signal``, ``window_s``, ``after_s``.
     description : str
     """
 

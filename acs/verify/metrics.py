@@ -1,15 +1,26 @@
 """Metrics of a closed-loop run (pure numerics on the sampled time series).
 
-Definitions (all angles rad, times s):
+Definitions (all angles rad, times s; every time is a sample time of the run, so each is
+resolved to one sample period ``dt``, as MATLAB's and python-control's ``stepinfo`` on data):
 
-* **Manoeuvre**: for a slew the reference rotation (angle, axis) ending at the slew end; for a
-  hold the initial error ``e0`` (angle ``|e0|``, axis ``-e0/|e0|``), ending at ``t = 0``.
-* **Settling time**: from the manoeuvre end until the bus pointing error ``|theta|`` last
-  leaves the settle band (``None`` if it is outside at the end of the run). The band is
-  stated or 2 % of the manoeuvre angle; without a manoeuvre and a stated band, settling is
-  not evaluated.
-* **Overshoot**: ``max(0, max_{t >= end} theta . axis) / angle`` — how far the bus goes past
-  the target along the manoeuvre axis.
+* **Manoeuvre**: for a slew the reference rotation (angle ``A``, unit axis ``a``) from the
+  slew start ``t0`` to the slew end; for a hold the initial error ``e0`` (``A = |e0|``,
+  ``a = -e0/|e0|``), ``t0 = 0`` and ending at ``t = 0``.
+* **Final target** ``q_f``: a slew's target attitude, a hold's held attitude; for LVLH
+  pointing the (moving) reference itself. The **error to the final target** is the rotation
+  vector ``e_f = rotvec(q_f^-1 (x) q)`` (quaternions, never differences of angles); after a
+  slew's end it equals the tracking error ``theta``.
+* **Settling time** (``settling_time``): from the manoeuvre start ``t0`` until ``|e_f|``
+  enters the settle band and stays in it to the end of the run: ``t_{k+1} - t0`` with ``k``
+  the last sample at ``t >= t0`` outside the band (``0`` if none is; ``None`` if the last
+  sample is outside). The band is stated or 2 % of ``A``; without a manoeuvre and a stated
+  band, settling is not evaluated.
+* **Tracking settling time** (``tracking_settling_time``): the same rule on the tracking
+  error ``|theta|`` (to the moving reference), counted from the manoeuvre end.
+* **Step response** along the manoeuvre axis, ``y(t) = A + e_f(t) . a`` (``0`` at the start,
+  ``A`` on target), on the samples ``t >= t0``, as ``stepinfo``: **overshoot**
+  ``max(0, max y - A) / A``; **rise time** ``t(y first >= 0.9 A) - t(y first >= 0.1 A)``
+  (``None`` if ``y`` never reaches ``0.9 A``); **peak time** ``t(max |y|) - t0``.
 * **APE / RPE** (ECSS-E-ST-60-10C, evaluated on the samples of the window
   ``[start, end of run]``): APE is the maximum of the error norm (and per axis); RPE is the
   maximum over consecutive windows of ``rpe_window`` s of ``|e(t) - mean_window(e)|``.
@@ -54,6 +65,39 @@ def pointing_stats(t: FloatArray, e: FloatArray, start: float, rpe_window: float
     )
 
 
+def settling_time(t: FloatArray, error: FloatArray, band: float, start: float) -> float | None:
+    """Time from ``start`` until the norm of ``error`` (n, 3) enters ``band`` (rad) and
+    stays in it to the last sample (module docstring): ``t[k + 1] - start`` with ``k`` the
+    last sample at ``t >= start`` outside the band; ``0.0`` if none is; ``None`` if the last
+    sample is outside."""
+    norm = np.linalg.norm(error, axis=1)
+    outside = (t >= start - 1e-9) & (norm > band)
+    if not np.any(outside):
+        return 0.0
+    if outside[-1]:
+        return None
+    last = int(np.flatnonzero(outside)[-1])
+    return float(t[last + 1] - start)
+
+
+def step_response(
+    t: FloatArray, e_final: FloatArray, *, angle: float, axis: FloatArray, start: float
+) -> tuple[float | None, float | None, float | None]:
+    """``(overshoot, rise_time, peak_time)`` of the response ``y = angle + e_final . axis``
+    on the samples ``t >= start`` (module docstring; overshoot a fraction of ``angle``;
+    all ``None`` when the run ends before ``start``)."""
+    sel = t >= start - 1e-9
+    ts = t[sel]
+    if ts.size == 0:
+        return None, None, None
+    y = angle + e_final[sel] @ axis
+    overshoot = max(0.0, float(np.max(y)) - angle) / angle
+    lo, hi = y >= 0.1 * angle, y >= 0.9 * angle
+    rise = float(ts[np.argmax(hi)] - ts[np.argmax(lo)]) if np.any(hi) else None
+    peak_time = float(ts[int(np.argmax(np.abs(y)))] - start)
+    return overshoot, rise, peak_time
+
+
 def _saturation(t: FloatArray, flags: FloatArray, dt: float) -> tuple[float, float | None]:
     on = flags > 0.5
     if not np.any(on):
@@ -66,8 +110,10 @@ def compute_metrics(
     t: FloatArray,
     dt: float,
     theta: FloatArray,
+    target_error: FloatArray,
     manoeuvre_angle: float,
     manoeuvre_axis: FloatArray | None,
+    manoeuvre_start: float,
     manoeuvre_end: float,
     settings: MetricSettings,
     nodes: dict[str, FloatArray],
@@ -82,7 +128,8 @@ def compute_metrics(
     momentum_saturated: FloatArray,
     drive_saturated: FloatArray,
 ) -> Metrics:
-    norm = np.linalg.norm(theta, axis=1)
+    """The :class:`Metrics` of a run (module docstring). ``theta`` (n, 3): tracking error;
+    ``target_error`` (n, 3): error to the final target ``rotvec(q_f^-1 q)``."""
     band: float | None
     if settings.settle_band is not None:
         band = settings.settle_band
@@ -90,19 +137,15 @@ def compute_metrics(
         band = 0.02 * manoeuvre_angle
     else:
         band = None  # a hold without a manoeuvre: settling is not defined
-    after = t >= manoeuvre_end - 1e-9
-    settling: float | None = None
+    settling = tracking = None
     if band is not None:
-        outside = after & (norm > band)
-        if not np.any(outside):
-            settling = 0.0
-        elif not outside[-1]:
-            last = int(np.flatnonzero(outside)[-1])
-            settling = float(t[last + 1] - manoeuvre_end)
-    overshoot = None
+        settling = settling_time(t, target_error, band, manoeuvre_start)
+        tracking = settling_time(t, theta, band, manoeuvre_end)
+    overshoot = rise = peak_time = None
     if manoeuvre_axis is not None and manoeuvre_angle > 0.0:
-        proj = theta[after] @ manoeuvre_axis
-        overshoot = float(max(0.0, np.max(proj)) / manoeuvre_angle) if proj.size else 0.0
+        overshoot, rise, peak_time = step_response(
+            t, target_error, angle=manoeuvre_angle, axis=manoeuvre_axis, start=manoeuvre_start
+        )
     start = manoeuvre_end if settings.window_start is None else settings.window_start
     rpe_w = settings.rpe_window
     bus = pointing_stats(t, theta, start, rpe_w)
@@ -116,10 +159,15 @@ def compute_metrics(
 
     return Metrics(
         manoeuvre_angle=float(manoeuvre_angle),
+        manoeuvre_axis=None if manoeuvre_axis is None else tuple(float(v) for v in manoeuvre_axis),  # type: ignore[arg-type]
+        manoeuvre_start=float(manoeuvre_start),
         manoeuvre_end=float(manoeuvre_end),
         settle_band=band,
         settling_time=settling,
+        tracking_settling_time=tracking,
         overshoot=overshoot,
+        rise_time=rise,
+        peak_time=peak_time,
         bus=bus,
         nodes=node_stats,
         window=(float(start), float(t[-1]), float(rpe_w)),

@@ -24,6 +24,7 @@ from acs.model.spec import NodalModes, Spacecraft
 from acs.verify.actuators import ActuatorSet
 from acs.verify.dynamics import ClosedLoopDynamics
 from acs.verify.metrics import compute_metrics
+from acs.verify.reference import SlewReference
 from acs.verify.result import CheckResult, Event, SimulationResult
 from acs.verify.scenario import Scenario
 
@@ -181,6 +182,15 @@ def command_message(torque: object, hinge: object | None = None, nh: int = 0) ->
     return f"controller returned an invalid hinge torque command {hinge!r} (need {nh})"
 
 
+def final_target_error(scenario: Scenario, q_ref: FloatArray, q: FloatArray) -> FloatArray:
+    """Error to the final target, ``rotvec(q_f^-1 (x) q)`` (n, 3) rad (target axes): ``q_f``
+    is a slew's target attitude; a hold's (or LVLH pointing's) target is its reference
+    ``q_ref`` (n, 4) itself (:mod:`acs.verify.metrics`)."""
+    ref = scenario.reference
+    q_f = ref.q_target if isinstance(ref, SlewReference) else q_ref
+    return to_rotvec(qmul(qconj(q_f), q))
+
+
 def _hinge_quat(axis: FloatArray, phi: FloatArray) -> FloatArray:
     return from_rotvec(phi[:, None] * axis[None, :])
 
@@ -212,6 +222,9 @@ def build_result(
     theta = to_rotvec(q_err)
     add(["theta_x", "theta_y", "theta_z"], "rad", theta)
     add(["pointing_error"], "rad", np.linalg.norm(theta, axis=1))
+    target_error = final_target_error(scenario, rec.q_ref, q)
+    add(["target_error_x", "target_error_y", "target_error_z"], "rad", target_error)
+    add(["target_error"], "rad", np.linalg.norm(target_error, axis=1))
     add(["omega_x", "omega_y", "omega_z"], "rad/s", omega)
     add(
         ["omega_err_x", "omega_err_y", "omega_err_z"],
@@ -336,12 +349,15 @@ def build_result(
     add(["drive_saturated"], "1", drive_sat)
 
     angle, axis, end = rec.manoeuvre
+    ref = scenario.reference
     metrics = compute_metrics(
         t=t,
         dt=rec.dt,
         theta=theta,
+        target_error=target_error,
         manoeuvre_angle=angle,
         manoeuvre_axis=axis,
+        manoeuvre_start=ref.start if isinstance(ref, SlewReference) else 0.0,
         manoeuvre_end=end,
         settings=scenario.metrics,
         nodes=node_err,
@@ -363,7 +379,7 @@ def build_result(
                 t=float(t[-1]),
                 kind="not_settled",
                 message=(
-                    f"the bus pointing error is outside the settle band "
+                    f"the bus error to the final target is outside the settle band "
                     f"{np.rad2deg(metrics.settle_band):.3g} deg at the end of the run"
                 ),
             )

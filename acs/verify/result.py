@@ -2,7 +2,9 @@
 
 Columns (one row per controller sample, SI units; the full list with units is in
 ``SimulationResult.names`` / ``units``): ``t``; true attitude error ``theta_x..`` (rad, bus
-axes, rotation vector of ``q_ref^-1 q``) and its norm ``pointing_error``; body rates
+axes, rotation vector of ``q_ref^-1 q``) and its norm ``pointing_error``; error to the final
+target ``target_error_x..`` (rad, rotation vector of ``q_f^-1 q``, :mod:`acs.verify.metrics`)
+and its norm ``target_error``; body rates
 ``omega_x..`` and rate error ``omega_err_x..``; quaternions ``quat_*``, ``quat_ref_*``;
 total angular momentum about the system centre of mass ``H_x..`` (N m s, inertial axes,
 wheels included);
@@ -53,19 +55,31 @@ class PointingStats:
 
 @dataclass(frozen=True, kw_only=True)
 class Metrics:
-    """What designers quote (SI units; times in s, angles in rad).
+    """What designers quote (SI units; times in s, angles in rad; definitions in
+    :mod:`acs.verify.metrics`).
 
-    ``settling_time`` counts from ``manoeuvre_end`` (``None``: not settled within the run, or
-    not evaluated when ``settle_band`` is ``None``: a hold without a manoeuvre);
-    ``overshoot`` is a fraction of ``manoeuvre_angle`` (``None`` without a manoeuvre).
-    ``window`` states the APE/RPE/RMS evaluation: ``(start, end, rpe_window)``.
+    ``manoeuvre_angle``, ``manoeuvre_axis`` (unit, ``None`` without a manoeuvre),
+    ``manoeuvre_start`` and ``manoeuvre_end``: the slew (or a hold's initial error, from and
+    to ``t = 0``). ``settling_time`` counts from ``manoeuvre_start`` until the error to the
+    final target enters ``settle_band`` and stays; ``tracking_settling_time`` from
+    ``manoeuvre_end`` on the tracking error (both ``None``: not settled within the run, or
+    not evaluated when ``settle_band`` is ``None``: a hold without a manoeuvre).
+    ``overshoot`` (a fraction of ``manoeuvre_angle``), ``rise_time`` (10-90 %) and
+    ``peak_time`` (from ``manoeuvre_start``) of the response along the manoeuvre axis, as
+    ``stepinfo`` (``None`` without a manoeuvre; ``rise_time`` also when 90 % is never
+    reached). ``window`` states the APE/RPE/RMS evaluation: ``(start, end, rpe_window)``.
     """
 
     manoeuvre_angle: float
+    manoeuvre_axis: tuple[float, float, float] | None
+    manoeuvre_start: float
     manoeuvre_end: float
     settle_band: float | None
     settling_time: float | None
+    tracking_settling_time: float | None
     overshoot: float | None
+    rise_time: float | None
+    peak_time: float | None
     bus: PointingStats
     nodes: dict[str, PointingStats]
     window: tuple[float, float, float]
