@@ -81,21 +81,34 @@ UNITS = {
 
 @dataclass(frozen=True, kw_only=True)
 class ItemValue(Result):
-    """The value of a requirement on one item (a loop, a mode, the scenario)."""
+    """The value of a requirement on one item (a loop, a mode, the scenario).
+
+    ``unit`` and ``limit`` are set when the item is judged on another criterion than the
+    requirement's own (a phase-stabilised mode: its PM in deg against ``phase_margin_deg``);
+    ``None`` means the requirement's unit and limit. ``note`` says how the item was judged.
+    """
 
     item: str
     value: float | None
     passed: bool
     note: str = ""
+    unit: str | None = None
+    limit: float | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
 class RequirementResult(Result):
     """One requirement evaluated.
 
-    ``value`` is the deciding (worst) value, ``worst`` the item it comes from, ``items`` every
-    item's value; ``value`` is ``None`` when nothing could be evaluated (unstable loop, failed
-    flight), and ``passed`` is then false. ``message`` is the one-line verdict.
+    ``value``, ``unit``, ``worst`` (its item) and ``passed`` all come from one **binding**
+    item: the worst failing item when one fails (an unevaluated item first, then the largest
+    shortfall relative to the item's limit), else the item with the least margin in the
+    requirement's own unit (any item when none has it). ``binding_limit`` is the binding
+    item's own limit when it is judged on another criterion (``None``: ``limit``); ``why``
+    says why the row is what it is (the binding item's note, or its shortfall when failing).
+    ``items`` holds every item; ``value`` is ``None`` when nothing could be evaluated
+    (unstable loop, failed flight), and ``passed`` is then false. ``message`` is the one-line
+    verdict.
     """
 
     id: str
@@ -110,6 +123,8 @@ class RequirementResult(Result):
     message: str
     items: tuple[ItemValue, ...]
     description: str = ""
+    binding_limit: float | None = None
+    why: str = ""
 
 
 def _ok(value: float, r: Requirement) -> bool:
@@ -127,43 +142,91 @@ def format_value(v: float | None, digits: int = 4) -> str:
     return f"{v:.{digits}g}"
 
 
-def _verdict(r: Requirement, value: float | None, worst: str, passed: bool, why: str = "") -> str:
-    op = ">=" if r.sense == "min" else "<="
-    unit = UNITS[r.quantity]
+def _op(r: Requirement, passed: bool = True) -> str:
+    if r.sense == "min":
+        return ">=" if passed else "<"
+    return "<=" if passed else ">"
+
+
+def _verdict(
+    r: Requirement,
+    value: float | None,
+    worst: str,
+    passed: bool,
+    why: str = "",
+    *,
+    unit: str | None = None,
+    limit: float | None = None,
+) -> str:
+    """``<id>: <quantity> = <value> <unit> (<worst>), required <op> <limit>[; <why>]``, with
+    the binding item's unit and, when it has its own, limit."""
+    unit = UNITS[r.quantity] if unit is None else unit
     where = f" ({worst})" if worst else ""
     head = f"{r.id}: {r.quantity.key} = {format_value(value)}{' ' + unit if unit else ''}{where}"
-    tail = f", required {op} {r.limit:g}"
+    if limit is None:
+        tail = f", required {_op(r)} {r.limit:g}"
+    else:  # judged on the item's own criterion
+        tail = f", required {_op(r)} {limit:g}{' ' + unit if unit else ''} for this item"
     return head + tail + (f"; {why}" if why else "")
+
+
+def _shortfall(r: Requirement, i: ItemValue) -> float:
+    """How far ``i`` is on the wrong side of its limit, relative to it (``inf``: no value)."""
+    if i.value is None or math.isnan(i.value):
+        return math.inf
+    lim = r.limit if i.limit is None else i.limit
+    d = (lim - i.value) if r.sense == "min" else (i.value - lim)
+    if math.isinf(d):
+        return d
+    return d / (abs(lim) if lim else 1.0)
+
+
+def _binding(r: Requirement, items: Sequence[ItemValue]) -> ItemValue:
+    """The item a requirement row shows (see :class:`RequirementResult`)."""
+    failing = [i for i in items if not i.passed]
+    if failing:
+        return max(failing, key=lambda i: _shortfall(r, i))  # first of equals
+    valued = [i for i in items if i.value is not None]
+    own = [i for i in valued if i.unit is None]
+    pool = own or valued or list(items)
+    return max(pool, key=lambda i: _shortfall(r, i))
+
+
+def _why(r: Requirement, b: ItemValue, unit: str) -> str:
+    if b.note or b.passed:
+        return b.note
+    lim = r.limit if b.limit is None else b.limit
+    if b.value is None:
+        return "not evaluated"
+    return f"{format_value(b.value)}{' ' + unit if unit else ''} {_op(r, False)} {lim:g}"
 
 
 def _result(
     r: Requirement, items: Sequence[ItemValue], *, context: str, why: str = ""
 ) -> RequirementResult:
-    vals = [(i.value, i) for i in items if i.value is not None]
     value: float | None = None
-    if items and not vals:  # e.g. every mode phase-stabilised: verdicts without a number
-        passed = all(i.passed for i in items)
-        decisive = next((i for i in items if not i.passed), items[0])
-        worst = decisive.item
-        verdict = "met" if passed else "not met"
-        message = f"{r.id}: {verdict} ({decisive.item}: {decisive.note})"
-    elif not vals:
+    unit = UNITS[r.quantity]
+    limit: float | None = None
+    if not items:  # unstable loop, failed flight: nothing evaluated
         passed, worst = False, ""
-        message = _verdict(r, None, "", False, why or "not evaluated")
+        why = why or "not evaluated"
+        message = _verdict(r, None, "", False, why)
     else:
-        pick = min if r.sense == "min" else max
-        value, decisive = pick(vals, key=lambda p: p[0])
+        b = _binding(r, items)
+        value, worst, limit = b.value, b.item, b.limit
+        unit = unit if b.unit is None else b.unit
         passed = all(i.passed for i in items)
-        if not passed and decisive.passed:  # an item failing on another criterion decides
-            decisive = next(i for i in items if not i.passed)
-        worst = decisive.item
-        message = _verdict(r, value, worst, passed, why or decisive.note)
+        why = why or _why(r, b, unit)
+        if value is None:  # e.g. every mode phase-stabilised inside the bandwidth
+            message = f"{r.id}: {'met' if passed else 'not met'} ({worst}: {why})"
+        else:
+            message = _verdict(r, value, worst, passed, why, unit=b.unit, limit=limit)
     return RequirementResult(
         id=r.id,
         quantity=r.quantity.key,
         sense=r.sense,
         limit=r.limit,
-        unit=UNITS[r.quantity],
+        unit=unit,
         context=context,
         value=value,
         worst=worst,
@@ -171,6 +234,8 @@ def _result(
         message=message,
         items=tuple(items),
         description=r.description,
+        binding_limit=limit,
+        why=why,
     )
 
 
@@ -210,6 +275,9 @@ def dispersion_of(r: Requirement) -> float:
 
 
 def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[ItemValue]:
+    """One item per mode: a gain-stabilised mode's attenuation (dB, against ``min``); a
+    phase-stabilised one's worst PM (deg, against ``phase_margin_deg``) under
+    ``"gain_or_phase"``, or its (negative) attenuation, failing, under ``"gain"``."""
     rule = str(r.params.get("stabilisation", "gain"))
     pm_min = float(r.params.get("phase_margin_deg", DEFAULT_FLEX_PHASE_MARGIN_DEG))
     items = []
@@ -217,9 +285,11 @@ def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[
         label = f"{m.mode.name} {m.mode.freq_hz:.3g} Hz"
         att = m.attenuation_db
         if m.kind is Stabilisation.GAIN:
-            items.append(
-                ItemValue(item=label, value=att, passed=_ok(att, r), note="gain-stabilised")
+            ok = _ok(att, r)
+            note = "gain-stabilised" + (
+                "" if ok else f", attenuation {format_value(att)} dB {_op(r, False)} {r.limit:g}"
             )
+            items.append(ItemValue(item=label, value=att, passed=ok, note=note))
         elif rule == "gain":
             items.append(
                 ItemValue(
@@ -237,8 +307,11 @@ def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[
                 items.append(ItemValue(item=label, value=None, passed=True, note=note))
             else:
                 ok = pm >= pm_min
-                note = f"phase-stabilised, PM {pm:.3g} deg (>= {pm_min:g} required)"
-                items.append(ItemValue(item=label, value=None, passed=ok, note=note))
+                rel = ">=" if ok else "<"
+                note = f"phase-stabilised, PM {format_value(pm, 3)} deg {rel} {pm_min:g}"
+                items.append(
+                    ItemValue(item=label, value=pm, passed=ok, note=note, unit="deg", limit=pm_min)
+                )
     return items
 
 
