@@ -207,6 +207,8 @@ def design(spec: DesignSpec, sc: Spacecraft) -> ControllerDesign:
     c = spec.controller
     if isinstance(c, PdNotchSpec):
         details = _design_pd(spec, c, plant)
+        if details.placement is not None:
+            warnings.extend(details.placement.warnings)
         comp = details.compensator.discrete
         measured = tuple(comp.input_labels)
     elif isinstance(c, LqgSpec):

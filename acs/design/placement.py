@@ -26,6 +26,31 @@ notch on that torque axis, worst first:
 * after each notch every mode is re-evaluated (a notch also helps its neighbours and
   changes the closed inner loops), up to ``max_notches`` per axis.
 
+Bounds on a placed notch (:func:`bounded_zeta_p`), applied to the pole damping ``zeta_p``
+that :meth:`~acs.design.filters.Notch.for_band` asks for (centre and depth kept):
+
+* its quality factor lies in ``[min_q, max_q]`` (default ``[0.25, 50]``). Below 0.25 the
+  -3 dB band spans more than ``[0.24 f0, 4.2 f0]``: the section is a broadband attenuator,
+  not a notch of that mode, and its lag reaches down to the crossover (the degenerate
+  ``Q = 0.04`` "notch" this bound exists for cost 47 deg at crossover). Above 50 its -3 dB
+  band is narrower than 2 % of the centre, finer than a modal frequency is known; a notch
+  asked to be narrower is widened to ``max_q`` (more attenuation, never a failure);
+* the phase lag the automatic notches of one torque axis add together at the rigid-body
+  crossover ``f_c`` stays within ``max_phase_cost_deg`` (default 10 deg, a third of the
+  usual 30 deg rigid-body phase-margin requirement; the roll-off and explicit notches are the
+  designer's own and do not count). The lag of the discrete (Tustin, prewarped at ``f0``)
+  notch at ``f_c`` is that of the continuous one at ``w' = c tan(w_c dt / 2)``,
+  ``c = w0 / tan(w0 dt / 2)``; with ``a = w0 w' / (w0^2 - w'^2)`` and ``r = zeta_z/zeta_p``
+  it is ``phi = atan(2 zeta_p a) - atan(2 r zeta_p a)``, which reaches a budget ``b`` first
+  at ``zeta_p = tan b / (a ((1 - r) + sqrt((1 - r)^2 - 4 r tan^2 b)))`` (no bound when the
+  root is complex: the lag never reaches ``b``).
+
+When a bound keeps a notch narrower than the band needs, the bounded notch is placed if it
+still attenuates by at least 1 dB at the band edges, and the mode is re-evaluated with the
+final filters; if it is then not gain-stabilised its action is :attr:`ModeAction.BOUNDED`
+and :attr:`NotchPlacement.warnings` names the mode, the axis, the target and the peak
+achieved (the design copies it into ``ControllerDesign.warnings``).
+
 The result lists every (mode, axis) pair with its participation, the worst peak with the PD
 alone and with the final filters, and the action taken.
 """
@@ -52,7 +77,9 @@ __all__ = [
     "ModeTreatment",
     "NotchPlacement",
     "NotchPolicy",
+    "bounded_zeta_p",
     "modal_peak_db",
+    "notch_lag_deg",
     "place_notches",
 ]
 
@@ -63,6 +90,7 @@ class ModeAction(enum.Enum):
     PHASE = "left to phase stabilisation"  #: too close to crossover to notch
     ABOVE_RANGE = "above notch range"  #: near/above Nyquist: roll-off and aliasing
     UNRESOLVED = "not gain-stabilised"  #: max_notches reached
+    BOUNDED = "notch bounded, not gain-stabilised"  #: Q or phase-cost bound kept it narrow
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -88,6 +116,12 @@ class NotchPolicy:
     damping_scale : float
         The modal damping is taken as this fraction of its nominal value (in (0, 1]; 0.5:
         damping known to a factor of two, as the analysis package assumes by default).
+    min_q, max_q : float
+        Bounds on the quality factor of a placed notch (module docstring), ``0 < min_q <
+        max_q``.
+    max_phase_cost_deg : float
+        Phase lag (deg, in (0, 90)) the automatic notches of one axis may add together at
+        the rigid-body crossover.
     """
 
     uncertainty: float = 0.2
@@ -98,6 +132,9 @@ class NotchPolicy:
     max_nyquist_fraction: float = 0.8
     max_notches: int = 4
     damping_scale: float = 0.5
+    min_q: float = 0.25
+    max_q: float = 50.0
+    max_phase_cost_deg: float = 10.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.uncertainty < 0.9:
@@ -114,6 +151,16 @@ class NotchPolicy:
             raise DesignError(f"damping_scale must be in (0, 1], got {self.damping_scale}")
         if self.max_notches < 0 or self.min_freq_ratio <= 0 or self.min_participation < 0:
             raise DesignError("max_notches, min_freq_ratio, min_participation must be >= 0")
+        if not self.depth_db > _3DB:
+            raise DesignError(
+                f"depth_db must exceed 3 dB (a notch's Q is its -3 dB width), got {self.depth_db}"
+            )
+        if not 0.0 < self.min_q < self.max_q or not math.isfinite(self.max_q):
+            raise DesignError(f"need 0 < min_q < max_q, got {self.min_q} and {self.max_q}")
+        if not 0.0 < self.max_phase_cost_deg < 90.0:
+            raise DesignError(
+                f"max_phase_cost_deg must be in (0, 90), got {self.max_phase_cost_deg}"
+            )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -149,8 +196,10 @@ class NotchPlacement:
     chains: tuple[FilterChain, FilterChain, FilterChain]
     treatments: tuple[ModeTreatment, ...]
     policy: NotchPolicy
+    warnings: tuple[str, ...] = ()
 
 
+_3DB = 10.0 * math.log10(2.0)
 _N_CASES = 9  # dispersion cases over 1 -+ u (the analysis package's default)
 _N_WINDOW = 31  # points over +-4 zeta around a moved resonance
 
@@ -263,6 +312,48 @@ def modal_peak_db(
     )
 
 
+def notch_lag_deg(notch: Notch, freq_hz: float, dt: float) -> float:
+    """Phase lag (deg, positive for a lag) of the discrete (prewarped Tustin) ``notch`` at
+    ``freq_hz``, by the closed form of the module docstring."""
+    w0 = notch.omega0
+    c = w0 / math.tan(w0 * dt / 2.0)
+    w = c * math.tan(2.0 * math.pi * freq_hz * dt / 2.0)
+    re = w0 * w0 - w * w
+    lag = math.atan2(2 * notch.zeta_p * w0 * w, re) - math.atan2(2 * notch.zeta_z * w0 * w, re)
+    return math.degrees(lag)
+
+
+def bounded_zeta_p(
+    freq_hz: float,
+    r: float,
+    *,
+    crossover_hz: float,
+    dt: float,
+    min_q: float,
+    max_q: float,
+    max_lag_deg: float,
+) -> tuple[float, float]:
+    """The interval of pole damping ``zeta_p`` a notch at ``freq_hz`` with depth ratio
+    ``r = zeta_z / zeta_p`` may have: its Q in ``[min_q, max_q]`` and its discrete lag at
+    ``crossover_hz`` at most ``max_lag_deg`` (module docstring; ``max_lag_deg <= 0``: no
+    room, the upper end is 0)."""
+    k = 1.0 / (2.0 * math.sqrt(1.0 - 2.0 * r * r))  # zeta_p = k / Q (filters module)
+    lo, hi = k / max_q, k / min_q
+    if max_lag_deg <= 0.0:
+        return lo, 0.0
+    w0 = 2.0 * math.pi * freq_hz
+    c = w0 / math.tan(w0 * dt / 2.0)
+    w = c * math.tan(math.pi * crossover_hz * dt)
+    if w >= w0:  # above the centre the notch leads: no lag to bound
+        return lo, hi
+    a = w0 * w / (w0 * w0 - w * w)
+    t = math.tan(math.radians(max_lag_deg))
+    disc = (1.0 - r) ** 2 - 4.0 * r * t * t
+    if disc >= 0.0:
+        hi = min(hi, t / (a * ((1.0 - r) + math.sqrt(disc))))
+    return lo, hi
+
+
 def place_notches(
     plant: DesignPlant,
     gains: PdGains,
@@ -282,6 +373,7 @@ def place_notches(
     factors = np.linspace(1 - u, 1 + u, _N_CASES) if u > 0 else np.array([1.0])
     chains = list(base)
     flex = plant.flexible_modes()
+    r = 0.0 if math.isinf(policy.depth_db) else 10.0 ** (-policy.depth_db / 20.0)
 
     def eligible(k: int, axis: int) -> bool:
         f = m.freq_hz[k]
@@ -295,13 +387,17 @@ def place_notches(
         return loop.peak_db(k, axis, tuple(chains), factors=fac, damping_scale=policy.damping_scale)
 
     placed: dict[int, list[int]] = {0: [], 1: [], 2: []}
+    tried: dict[int, list[int]] = {0: [], 1: [], 2: []}
+    bounded: dict[tuple[int, int], Notch | None] = {}
+    lag_left = [policy.max_phase_cost_deg] * 3
+    edges = np.array([1 - u, 1 + u]) if u > 0 else np.array([0.98, 1.02])
     for _ in range(3 * policy.max_notches):
         worst, pick = -math.inf, None
         for axis in range(3):
             if len(placed[axis]) >= policy.max_notches:
                 continue
             for k in flex:
-                if k in placed[axis] or not eligible(k, axis):
+                if k in tried[axis] or not eligible(k, axis):
                     continue
                 pk = peak(k, axis, factors)
                 if pk + policy.margin_db > 0 and pk > worst:
@@ -309,7 +405,7 @@ def place_notches(
         if pick is None:
             break
         k, axis = pick
-        edges = np.array([1 - u, 1 + u]) if u > 0 else np.array([0.98, 1.02])
+        tried[axis].append(k)
         need = max(peak(k, axis, edges[:1]), peak(k, axis, edges[1:])) + policy.margin_db + 1.0
         f = float(m.freq_hz[k])
         notch = Notch.for_band(
@@ -319,22 +415,76 @@ def place_notches(
             edge_attenuation_db=min(max(need, 1.0), policy.depth_db - 1.0),
             label=_label(k),
         )
+        lo, hi = bounded_zeta_p(
+            notch.freq_hz,
+            r,
+            crossover_hz=crossover_hz,
+            dt=dt,
+            min_q=policy.min_q,
+            max_q=policy.max_q,
+            max_lag_deg=lag_left[axis],
+        )
+        if notch.zeta_p > hi or hi < lo:
+            narrow = _with_zeta_p(notch, hi, r) if hi >= lo else None
+            edge_db = -20 * math.log10(abs(complex(narrow.response(f * edges[0])))) if narrow else 0
+            kept = narrow if narrow is not None and edge_db >= 1.0 else None
+            bounded[(k, axis)] = kept
+            if kept is None:
+                continue
+            notch = kept
+        elif notch.zeta_p < lo:
+            notch = _with_zeta_p(notch, lo, r)
+        lag_left[axis] -= notch_lag_deg(notch, crossover_hz, dt)
         chains[axis] = FilterChain(sections=chains[axis].sections + (notch,))
         placed[axis].append(k)
-    treatments = []
+    treatments, warnings = _treatments(
+        plant, loop, policy, tuple(chains), factors, crossover_hz, placed, bounded
+    )
+    return NotchPlacement(
+        chains=(chains[0], chains[1], chains[2]),
+        treatments=treatments,
+        policy=policy,
+        warnings=warnings,
+    )
+
+
+def _with_zeta_p(notch: Notch, zeta_p: float, r: float) -> Notch:
+    return Notch.from_damping(notch.freq_hz, zeta_z=r * zeta_p, zeta_p=zeta_p, label=notch.label)
+
+
+def _treatments(
+    plant: DesignPlant,
+    loop: ModalLoop,
+    policy: NotchPolicy,
+    chains: tuple[FilterChain, ...],
+    factors: FloatArray,
+    crossover_hz: float,
+    placed: dict[int, list[int]],
+    bounded: dict[tuple[int, int], Notch | None],
+) -> tuple[tuple[ModeTreatment, ...], tuple[str, ...]]:
+    """Every (mode, axis) pair's outcome with the final ``chains``, and a warning per mode a
+    bounded notch left short of the target."""
+    m = plant.modes
+    u = policy.uncertainty
+    nyq = 0.5 / loop.dt
+    treatments, warnings = [], []
     bare = (FilterChain(), FilterChain(), FilterChain())
     for axis in range(3):
-        for k in flex:
+        for k in plant.flexible_modes():
             p = float(m.attitude_participation[k, axis])
             if p < policy.min_participation:
                 continue
             f = float(m.freq_hz[k])
-            before = loop.peak_db(
-                k, axis, bare, factors=factors, damping_scale=policy.damping_scale
-            )
-            after = peak(k, axis, factors)
+            ds = policy.damping_scale
+            before = loop.peak_db(k, axis, bare, factors=factors, damping_scale=ds)
+            after = loop.peak_db(k, axis, chains, factors=factors, damping_scale=ds)
             if after + policy.margin_db <= 0:
                 action = ModeAction.NOTCHED if k in placed[axis] else ModeAction.GAIN_STABLE
+            elif (k, axis) in bounded:
+                action = ModeAction.BOUNDED
+                warnings.append(
+                    _bounded_warning(k, axis, f, policy, crossover_hz, after, bounded[(k, axis)])
+                )
             elif f * (1 - u) < policy.min_freq_ratio * crossover_hz:
                 action = ModeAction.PHASE
             elif f * (1 + u) >= policy.max_nyquist_fraction * nyq:
@@ -353,8 +503,29 @@ def place_notches(
                     action=action,
                 )
             )
-    return NotchPlacement(
-        chains=(chains[0], chains[1], chains[2]), treatments=tuple(treatments), policy=policy
+    return tuple(treatments), tuple(warnings)
+
+
+def _bounded_warning(
+    k: int,
+    axis: int,
+    f: float,
+    policy: NotchPolicy,
+    crossover_hz: float,
+    achieved_db: float,
+    notch: Notch | None,
+) -> str:
+    what = (
+        f"a Q {notch.q:.3g} notch at {notch.freq_hz:.4g} Hz"
+        if notch is not None
+        else "no notch (the bounded one would not attenuate 1 dB over the band)"
+    )
+    return (
+        f"notch placement: mode {k + 1} ({f:.4g} Hz) on axis {'xyz'[axis]}: target loop peak "
+        f"<= {-policy.margin_db:g} dB over +-{100 * policy.uncertainty:g} % not met within the "
+        f"notch bounds (Q in [{policy.min_q:g}, {policy.max_q:g}], at most "
+        f"{policy.max_phase_cost_deg:g} deg of notch lag per axis at the {crossover_hz:.4g} Hz "
+        f"crossover): achieved {achieved_db:+.1f} dB with {what}"
     )
 
 
