@@ -1,4 +1,4 @@
-"""Disk margins, loop-at-a-time and multiloop (Seiler, Packard & Gahinet 2020).
+"""Disk margins: loop-at-a-time, multiloop and input-output (Seiler, Packard & Gahinet 2020).
 
 A disk margin ``alpha`` with skew ``sigma`` guarantees stability for every simultaneous gain
 and phase variation ``f`` in the disk
@@ -20,6 +20,18 @@ and the multiloop ``mu`` needs no slycot: its standard upper bound
 derivative-free polish). For up to three loops the bound equals ``mu`` (Doyle 1982; Packard &
 Doyle 1993), so the multiloop margin is exact there and conservative beyond.
 
+**Input-output** (:func:`io_disk_margin`; MATLAB ``diskmargin(P, C)``'s ``MMIO``): one
+independent disk factor on every plant input *and* every plant output at once. Each factor
+``f = (1 + a delta)/(1 - b delta)`` (``a = (1 - sigma)/2``, ``b = (1 + sigma)/2``) is the LFT
+``x' = x + w``, ``w = delta z``, ``z = x + b w``; closing the loop around all of them gives
+the ``(nu + ny)`` square matrix of :func:`io_matrix`,
+``[[S_i - a I, -S_i K], [P S_i, S_o - a I]]``, and ``alpha = 1 / max_w mu`` over
+``nu + ny`` complex scalar blocks. For one input and one output the two factors multiply;
+since ``log D(alpha, sigma)`` is convex the worst split is symmetric, so the io margin of
+``L`` is the plain disk margin of ``-sqrt(-L)`` (tests/analysis/test_io_disk.py). With more
+than three blocks the bound may be conservative: :func:`mu_lower_bound` at the worst
+frequency then brackets the true margin, ``[alpha, alpha_max]``.
+
 The worst frequency is refined by bounded scalar minimisation between its grid neighbours.
 As with every margin here, the nominal closed loop must be stable; the caller checks.
 """
@@ -27,7 +39,7 @@ As with every margin here, the nominal closed loop must be stable; the caller ch
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
@@ -58,6 +70,9 @@ class DiskMargin(Result):
     omega_grid, alpha_curve : disk margin versus frequency (plots; not exported). For the
         multiloop case, points where ``mu`` was not needed carry the cheaper, conservative
         ``1 / sigma_max``.
+    alpha_max : when ``method`` is ``"mu upper bound"`` (input-output margin): an upper
+        bound of the true margin (``1 / mu`` lower bound at ``omega``), so the true margin
+        lies in ``[alpha, alpha_max]``; ``None`` otherwise.
     """
 
     name: str
@@ -72,6 +87,7 @@ class DiskMargin(Result):
     method: str
     omega_grid: FloatArray = array_field()
     alpha_curve: FloatArray = array_field()
+    alpha_max: float | None = None
 
 
 def disk_gain_phase(alpha: float, skew: float = 0.0) -> tuple[float, float, float]:
@@ -237,29 +253,15 @@ def mu_upper_bound(M: ComplexArray, x0: FloatArray | None = None) -> tuple[float
     return val, np.asarray(x, float)
 
 
-def multiloop_disk_margin(
-    F: MatrixLoopFunction,
-    omega: FloatArray,
-    *,
-    skew: float = 0.0,
-    name: str = "loop",
-    channels: tuple[str, ...] = (),
-) -> DiskMargin:
-    """Multiloop disk margin of the square MIMO loop ``F`` (``omega -> L``, ``(nw, n, n)``).
-
-    Frequencies are visited in decreasing ``sigma_max(M)`` (an upper bound of ``mu``) and the
-    scan stops once it drops below the largest ``mu`` bound found.
-    """
-    skew = _check_skew(skew)
-    omega = np.asarray(omega, float)
-    L = F(omega)
-    n = L.shape[1]
-    eye = np.eye(n)
-
-    def m_of(Lw: np.ndarray) -> np.ndarray:
-        return np.linalg.inv(eye[None] + Lw) + 0.5 * (skew - 1.0) * eye[None]
-
-    M = m_of(L)
+def _mu_scan(
+    m_of: Callable[[FloatArray], ComplexArray], omega: FloatArray, M: ComplexArray
+) -> tuple[float, float, FloatArray, FloatArray | None]:
+    """``max_w mu(M(j w))`` (upper bound) over the grid ``omega`` (``M`` on it), refined
+    between the grid neighbours of the worst point. Frequencies are visited in decreasing
+    ``sigma_max(M)`` (an upper bound of ``mu``) and the scan stops once it drops below the
+    largest ``mu`` bound found. Returns the peak, its frequency, the bound per grid point
+    (``1 / sigma_max`` where ``mu`` was not needed) and the optimal log-scaling there."""
+    n = M.shape[1]
     # ub[i] >= mu(M_i) always (any D); tightened with the latest optimal D, batched.
     ub = np.linalg.svd(M, compute_uv=False)[:, 0]
     done = np.zeros(ub.size, bool)
@@ -279,15 +281,36 @@ def multiloop_disk_margin(
             rest = np.flatnonzero(~done)
             Ms = (d[None, :, None] * M[rest]) / d[None, None, :]
             ub[rest] = np.minimum(ub[rest], np.linalg.svd(Ms, compute_uv=False)[:, 0])
-    curve_inv = ub
     if n > 1:
         best, w_best = _refine_peak(
-            lambda w: mu_upper_bound(m_of(F(np.array([w])))[0], xb)[0], omega, ib, best, 1e-10
+            lambda w: mu_upper_bound(m_of(np.array([w]))[0], xb)[0], omega, ib, best, 1e-10
         )
     else:
         best, w_best = _refine_peak(
-            lambda w: float(abs(m_of(F(np.array([w])))[0, 0, 0])), omega, ib, best, 1e-12
+            lambda w: float(abs(m_of(np.array([w]))[0, 0, 0])), omega, ib, best, 1e-12
         )
+    return best, w_best, ub, xb
+
+
+def multiloop_disk_margin(
+    F: MatrixLoopFunction,
+    omega: FloatArray,
+    *,
+    skew: float = 0.0,
+    name: str = "loop",
+    channels: tuple[str, ...] = (),
+) -> DiskMargin:
+    """Multiloop disk margin of the square MIMO loop ``F`` (``omega -> L``, ``(nw, n, n)``):
+    ``1 / max_w mu(S + (sigma - 1)/2 I)``, one complex scalar block per channel."""
+    skew = _check_skew(skew)
+    omega = np.asarray(omega, float)
+    n = F(omega[:1]).shape[1]
+    eye = np.eye(n)
+
+    def m_of(w: FloatArray) -> ComplexArray:
+        return np.linalg.inv(eye[None] + F(w)) + 0.5 * (skew - 1.0) * eye[None]
+
+    best, w_best, curve_inv, _ = _mu_scan(m_of, omega, m_of(omega))
     with np.errstate(divide="ignore"):
         curve = 1.0 / curve_inv
     alpha = 1.0 / best if best > 0.0 else float("inf")
@@ -295,9 +318,121 @@ def multiloop_disk_margin(
     return _result(name, channels, True, skew, alpha, w_best, method, omega, curve)
 
 
+PlantControllerFunction = Callable[[FloatArray], tuple[ComplexArray, ComplexArray]]
+
+
+def io_matrix(P: ComplexArray, K: ComplexArray, skew: float = 0.0) -> ComplexArray:
+    """The matrix whose ``mu`` gives the input-output disk margin, ``(nw, nu + ny, nu + ny)``.
+
+    ``P`` ``(nw, ny, nu)``, ``K`` ``(nw, nu, ny)`` with the loop closed as ``u = -K y``. The
+    disk factor ``f = (1 + a delta) / (1 - b delta)`` (``a = (1 - sigma)/2``, ``b = (1 +
+    sigma)/2``) on each signal ``x`` is ``x' = x + w``, ``w = delta z``, ``z = x + b w``;
+    with one such factor on every plant input ``u`` and output ``y`` the closed loop from
+    ``(w_u, w_y)`` to ``(z_u, z_y)`` is ``[[S_i - a I, -S_i K], [P S_i, S_o - a I]]``,
+    ``S_i = (I + K P)^-1``, ``S_o = (I + P K)^-1`` (its diagonal blocks are the one-sided
+    matrices ``S + (sigma - 1)/2 I``; the signs of the off-diagonal blocks do not change
+    ``mu``)."""
+    P, K = np.asarray(P, complex), np.asarray(K, complex)
+    nu, ny = K.shape[1], P.shape[1]
+    a = 0.5 * (1.0 - float(skew))
+    Si = np.linalg.inv(np.eye(nu)[None] + K @ P)
+    So = np.linalg.inv(np.eye(ny)[None] + P @ K)
+    top = np.concatenate([Si - a * np.eye(nu)[None], -Si @ K], axis=2)
+    bottom = np.concatenate([P @ Si, So - a * np.eye(ny)[None]], axis=2)
+    return np.concatenate([top, bottom], axis=1)
+
+
+def io_disk_margin(
+    PK: PlantControllerFunction,
+    omega: FloatArray,
+    *,
+    skew: float = 0.0,
+    name: str = "io",
+    channels: tuple[str, ...] = (),
+) -> DiskMargin:
+    """Input-output disk margin: independent disk perturbations of every plant input **and**
+    every plant output at once (MATLAB ``diskmargin(P, C)``, output ``MMIO``; Seiler, Packard
+    & Gahinet 2020, "input-output disk margin").
+
+    ``PK``: ``omega -> (P, K)`` with the loop closed as ``u = -K y`` (shapes as in
+    :func:`io_matrix`). ``alpha = 1 / max_w mu(io_matrix)`` over ``nu + ny`` complex scalar
+    blocks; grid points where ``P`` or ``K`` is not finite (an integrator at ``w = 0``) are
+    skipped. With more than three blocks the ``mu`` bound is conservative; ``alpha_max``
+    then bounds the true margin from above (a ``mu`` lower bound at the worst frequency).
+    """
+    skew = _check_skew(skew)
+    omega = np.asarray(omega, float)
+
+    def m_of(w: FloatArray) -> ComplexArray:
+        with np.errstate(all="ignore"):
+            return io_matrix(*PK(w), skew)
+
+    M = m_of(omega)
+    ok = np.all(np.isfinite(M), axis=(1, 2))
+    omega, M = omega[ok], M[ok]
+    if not omega.size:
+        raise AcsInputError(f"{name}: no frequency with a finite plant and controller response")
+    n = M.shape[1]
+    best, w_best, curve_inv, _ = _mu_scan(m_of, omega, M)
+    with np.errstate(divide="ignore"):
+        curve = 1.0 / curve_inv
+    alpha = 1.0 / best if best > 0.0 else float("inf")
+    method = "exact" if n <= 3 else "mu upper bound"
+    res = _result(name, channels, True, skew, alpha, w_best, method, omega, curve)
+    if n > 3 and best > 0.0:
+        lb, _ = mu_lower_bound(m_of(np.array([w_best]))[0])
+        res = replace(res, alpha_max=1.0 / lb if lb > 0.0 else float("inf"))
+    return res
+
+
+def mu_lower_bound(
+    M: ComplexArray, *, starts: int = 4, seed: int = 0
+) -> tuple[float, ComplexArray]:
+    """``max rho(M Q)`` over diagonal unitary ``Q`` (local search): a lower bound on ``mu``
+    for complex scalar blocks (equal to ``mu`` at the global maximum, Doyle 1982).
+
+    Returns the bound and ``diag(Q)``: with ``lambda`` the eigenvalue of ``M Q`` of largest
+    modulus, ``Delta = Q / lambda`` (every ``|delta_i| = 1 / bound``) makes ``I - M Delta``
+    singular. Started from the phases of the top singular vectors of ``M``
+    (``Q = diag(v_i / u_i)`` aligns them) and from ``starts`` seeded random phases;
+    Nelder-Mead on ``n - 1`` phases.
+    """
+    M = np.asarray(M, complex)
+    n = M.shape[0]
+    if n == 1:
+        return float(abs(M[0, 0])), np.ones(1, complex)
+
+    def q_of(th: FloatArray) -> ComplexArray:
+        return np.exp(1j * np.append(0.0, th))
+
+    def rho(th: FloatArray) -> float:
+        return float(np.max(np.abs(np.linalg.eigvals(M * q_of(th)[None, :]))))
+
+    U, _, Vh = np.linalg.svd(M)
+    ph = np.angle(Vh[0].conj()) - np.angle(U[:, 0])
+    x0s = [ph[1:] - ph[0]]
+    rng = np.random.default_rng(seed)
+    x0s += [rng.uniform(-np.pi, np.pi, n - 1) for _ in range(starts)]
+    best, xb = -1.0, x0s[0]
+    for x0 in x0s:
+        r = minimize(
+            lambda t: -rho(t),
+            x0,
+            method="Nelder-Mead",
+            options={"xatol": 1e-10, "fatol": 1e-14, "maxiter": 400 * n},
+        )
+        for v, x in ((-float(r.fun), r.x), (rho(x0), x0)):
+            if v > best:
+                best, xb = v, np.asarray(x, float)
+    return best, q_of(xb)
+
+
 __all__ = [
     "DiskMargin",
     "disk_gain_phase",
+    "io_disk_margin",
+    "io_matrix",
+    "mu_lower_bound",
     "mu_upper_bound",
     "multiloop_disk_margin",
     "siso_disk_margin",
