@@ -27,7 +27,12 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq
 
-from acs.analysis.disk import DiskMargin, multiloop_disk_margin, siso_disk_margin
+from acs.analysis.disk import (
+    DiskMargin,
+    io_disk_margin,
+    multiloop_disk_margin,
+    siso_disk_margin,
+)
 from acs.analysis.flexible import ModeStabilisation, ModeUncertainty, flexible_modes
 from acs.analysis.freqresp import ComplexArray, FloatArray, PlantMode
 from acs.analysis.grid import GridSpec, frequency_grid, refine_grid, to_continuous
@@ -134,6 +139,9 @@ class LoopAnalysis(Result):
     input, output : per loop point (None if not requested or unstable).
     flexible : per-mode stabilisation (None if skipped or unstable).
     skew : the disk-margin skew used.
+    io_disk : input-output disk margin, independent simultaneous perturbations of every
+        plant input and output (:func:`acs.analysis.disk.io_disk_margin`); None unless both
+        points are analysed.
     """
 
     name: str
@@ -150,6 +158,7 @@ class LoopAnalysis(Result):
     output: LoopPointAnalysis | None
     flexible: tuple[ModeStabilisation, ...] | None
     skew: float
+    io_disk: DiskMargin | None = None
 
     @property
     def margins_available(self) -> bool:
@@ -404,7 +413,7 @@ def analyse_loop(loop: FeedbackLoop, *, settings: AnalysisSettings | None = None
     """Analyse ``loop`` (see the module docstring); no margins if the closed loop is unstable."""
     settings = settings or AnalysisSettings()
     stab = loop.stability(tol=settings.stability_tol)
-    modes = loop.P.modes(zeta_max=settings.zeta_max)
+    modes = loop.modes(zeta_max=settings.zeta_max)
     base = LoopAnalysis(
         name=loop.name,
         stability=stab,
@@ -439,8 +448,29 @@ def analyse_loop(loop: FeedbackLoop, *, settings: AnalysisSettings | None = None
         else None
     )
     return replace(
-        base, input=res.get(LoopPoint.INPUT), output=res.get(LoopPoint.OUTPUT), flexible=flex
+        base,
+        input=res.get(LoopPoint.INPUT),
+        output=res.get(LoopPoint.OUTPUT),
+        flexible=flex,
+        io_disk=_io_disk(loop, res, settings.skew),
     )
+
+
+def _io_disk(
+    loop: FeedbackLoop, res: dict[LoopPoint, LoopPointAnalysis], skew: float
+) -> DiskMargin | None:
+    """The input-output disk margin on the union of both points' grids (None unless both
+    points were analysed)."""
+    if LoopPoint.INPUT not in res or LoopPoint.OUTPUT not in res:
+        return None
+
+    def pk(w: FloatArray) -> tuple[ComplexArray, ComplexArray]:
+        P, K = loop.responses(w)
+        return P, -loop.sign * K  # the loop closes as u = -K y
+
+    w = np.union1d(res[LoopPoint.INPUT].omega, res[LoopPoint.OUTPUT].omega)
+    channels = loop.channels(LoopPoint.INPUT) + loop.channels(LoopPoint.OUTPUT)
+    return io_disk_margin(pk, w, skew=skew, name="io", channels=channels)
 
 
 __all__ = [

@@ -23,12 +23,15 @@ sweeps (:mod:`acs.analysis.sweep`), which rebuild the plant.
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
-from acs.analysis.freqresp import PlantMode
+from acs.analysis.freqresp import FloatArray, PlantMode
 from acs.analysis.grid import GridSpec, mode_cluster
+from acs.analysis.sampling import folded_frequency
 from acs.analysis.loop import FeedbackLoop, LoopPoint, loop_at_a_time
 from acs.analysis.margins import gain_crossings
 from acs.analysis.results import Result
@@ -136,54 +139,49 @@ class ModeStabilisation(Result):
     zeta_range: tuple[float, float]
 
 
-class _ModeGrid:
-    """Base loop responses on one grid covering every case of a mode; each case then only
-    swaps the mode's pole-pair contribution (``O(1)`` per frequency instead of ``O(n)``)."""
+def _folded(loop: FeedbackLoop, s: complex) -> complex:
+    """The continuous pole ``s`` as it shows in the loop: folded into ``[0, pi/dt]`` when
+    sampled (same decay rate), unchanged in a continuous loop."""
+    if not loop.dt:
+        return complex(s)
+    return complex(s.real, float(folded_frequency(abs(s.imag), loop.dt)))
 
-    def __init__(self, loop: FeedbackLoop, at: LoopPoint, poles: list[complex], window: float):
-        s = np.array([p if not loop.dt else np.log(p) / loop.dt for p in poles], complex)
-        wd = np.abs(s.imag)
-        lo, hi = wd.min() / (1 + window), wd.max() * (1 + window)
-        if loop.dt:
-            hi = min(hi, np.pi / loop.dt)
-        parts = [np.geomspace(lo, hi, 201)]
-        spec = GridSpec(points_per_bandwidth=12)
-        parts += [mode_cluster(complex(p), spec) for p in s]
-        w = np.unique(np.concatenate(parts))
-        w = w[(w >= lo) & (w <= hi)]
-        self.w = w[np.concatenate([[True], np.diff(w) > 1e-12 * w[1:]])]
-        self.loop, self.at = loop, at
-        self.x = loop.variable(self.w)
-        self.P0, self.K = loop.responses(self.w)
-        self.delay = loop.delay_factor(self.w)[:, None, None]
 
-    def loop_gain(self, index: int, pole: complex | None) -> np.ndarray:
-        P = self.loop.P
-        Pw = self.P0
-        if pole is not None:
-            Pw = Pw + self.delay * (
-                P.pair_response(index, self.x, pole=pole) - P.pair_response(index, self.x)
-            )
-        L = self.K @ Pw if self.at is LoopPoint.INPUT else Pw @ self.K
-        return -self.loop.sign * L
+def _window(loop: FeedbackLoop, s: complex, window: float) -> FloatArray:
+    """Frequencies (rad/s) around the mode ``s`` (folded): a log grid over ``+-window`` and a
+    cluster in its half-power band (:func:`acs.analysis.grid.mode_cluster`)."""
+    wd = abs(s.imag)
+    lo, hi = wd / (1 + window), wd * (1 + window)
+    if loop.dt:
+        hi = min(hi, np.pi / loop.dt)
+    parts = [np.geomspace(lo, hi, 201), mode_cluster(s, GridSpec(points_per_bandwidth=12))]
+    w = np.unique(np.concatenate(parts))
+    w = w[(w >= lo) & (w <= hi)]
+    return w[np.concatenate([[True], np.diff(w) > 1e-12 * w[1:]])]
 
 
 def _case(
-    grid: _ModeGrid,
-    index: int,
+    loop: FeedbackLoop,
+    at: LoopPoint,
+    mode: PlantMode,
     pole: complex | None,
     window: float,
     freq_scale: float,
     zeta: float,
 ) -> ModeCase:
-    loop, at = grid.loop, grid.at
-    p = loop.P.poles[index] if pole is None else pole
-    s = p if not loop.dt else np.log(p) / loop.dt
-    wd = abs(s.imag)
-    sel = (grid.w >= wd / (1 + window)) & (grid.w <= wd * (1 + window))
-    w = grid.w[sel]
-    Lw = grid.loop_gain(index, pole)[sel]
-    plant = None if pole is None else loop.P.with_pole(index, pole)
+    """One uncertainty case: the mode (index into the loop's physical or sampled plant)
+    moved to ``pole`` (``None``: nominal; s plane when physical, else the plant's own plane),
+    its worst channel's peak and local phase margins."""
+    if mode.physical:
+        s_phys = loop.Pc.poles[mode.index] if pole is None else pole  # type: ignore[union-attr]
+        s = _folded(loop, complex(s_phys))
+        plant = None if pole is None else loop.moved_mode(mode.index, pole)
+    else:
+        p = loop.P.poles[mode.index] if pole is None else pole
+        s = p if not loop.dt else np.log(p) / loop.dt
+        plant = None if pole is None else loop.P.with_pole(mode.index, pole)
+    w = _window(loop, s, window)
+    Lw = loop.loop_response(w, at, plant=plant)
     per_channel = []
     for j, name in enumerate(loop.channels(at)):
         lj = loop_at_a_time(Lw, j)
@@ -241,6 +239,14 @@ def _resonance_peak(w: np.ndarray, mag: np.ndarray, s: complex) -> tuple[float, 
     return float(w[i]), float(mag[i])
 
 
+def _moved_pole(loop: FeedbackLoop, mode: PlantMode, omega: float, zeta: float) -> complex:
+    """The mode's pole at natural frequency ``omega`` and damping ``zeta``: in the s plane for
+    a physical mode, in the plant's own plane (``z`` when discrete) otherwise."""
+    if mode.physical:
+        return complex(-zeta * omega, omega * np.sqrt(1.0 - zeta * zeta))
+    return loop.P.pole_from_mode(omega, zeta)
+
+
 def mode_stabilisation(
     loop: FeedbackLoop,
     mode: PlantMode,
@@ -251,18 +257,20 @@ def mode_stabilisation(
     """Assess one plant mode of ``loop`` over ``uncertainty`` (see the module docstring)."""
     unc = uncertainty or ModeUncertainty()
     zlo, zhi = unc.damping(mode.zeta)
-    scales = np.linspace(1 - unc.freq_uncertainty, 1 + unc.freq_uncertainty, unc.n_freq)
-    if unc.n_freq == 1:
-        scales = np.array([1.0])
+    u = unc.freq_uncertainty
+    scales = np.linspace(1 - u, 1 + u, unc.n_freq) if unc.n_freq > 1 else np.array([1.0])
     zetas = np.linspace(zlo, zhi, unc.n_zeta) if unc.n_zeta > 1 else np.array([mode.zeta])
-    P = loop.P
-    moved = [
-        (float(k), float(z), P.pole_from_mode(mode.omega * k, z)) for k in scales for z in zetas
-    ]
-    grid = _ModeGrid(loop, at, [P.poles[mode.index]] + [m[2] for m in moved], unc.window)
-    nominal = _case(grid, mode.index, None, unc.window, 1.0, mode.zeta)
-    cases = [nominal] + [_case(grid, mode.index, p, unc.window, k, z) for k, z, p in moved]
+
+    def case(k: float, z: float) -> ModeCase:
+        pole = _moved_pole(loop, mode, mode.omega * k, z)
+        return _case(loop, at, mode, pole, unc.window, k, z)
+
+    nominal = _case(loop, at, mode, None, unc.window, 1.0, mode.zeta)
+    cases = [nominal] + [case(float(k), float(z)) for k in scales for z in zetas]
     worst_peak = max(cases, key=lambda c: c.peak_db)
+    if unc.n_freq > 1 and u > 0.0:
+        worst_peak = max(worst_peak, _refine(case, worst_peak, scales), key=lambda c: c.peak_db)
+        cases.append(worst_peak)
     if worst_peak.peak_db < 0.0:
         kind, decisive, pm = Stabilisation.GAIN, worst_peak, None
     else:
@@ -287,6 +295,28 @@ def mode_stabilisation(
     )
 
 
+def _refine(
+    case: Callable[[float, float], ModeCase], worst: ModeCase, scales: FloatArray
+) -> ModeCase:
+    """The largest peak near the worst grid case: a bounded scalar search of the frequency
+    factor over the grid cells either side of it (damping fixed at the worst case's), so
+    that the worst case does not depend on the grid spacing (the peak varies fast with the
+    factor when the moving mode slides along a notch flank)."""
+    k0 = worst.freq_scale
+    i = int(np.argmin(np.abs(scales - k0)))
+    lo, hi = scales[max(i - 1, 0)], scales[min(i + 1, scales.size - 1)]
+    if not hi > lo:
+        return worst
+    seen: dict[float, ModeCase] = {}
+
+    def neg_peak(k: float) -> float:
+        seen[k] = c = case(float(k), worst.zeta)
+        return -c.peak_db if np.isfinite(c.peak_db) else np.inf
+
+    minimize_scalar(neg_peak, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
+    return max([worst, *seen.values()], key=lambda c: c.peak_db)
+
+
 def flexible_modes(
     loop: FeedbackLoop,
     *,
@@ -296,7 +326,7 @@ def flexible_modes(
     zeta_max: float = 0.3,
 ) -> tuple[ModeStabilisation, ...]:
     """:func:`mode_stabilisation` of every lightly damped plant mode (or of ``modes``)."""
-    ms = modes if modes is not None else loop.P.modes(zeta_max=zeta_max)
+    ms = modes if modes is not None else loop.modes(zeta_max=zeta_max)
     return tuple(mode_stabilisation(loop, m, at=at, uncertainty=uncertainty) for m in ms)
 
 

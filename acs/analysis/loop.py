@@ -11,11 +11,16 @@ Conventions
 * Loop transfer functions are always returned in the negative-feedback convention, i.e. the
   closed loop is ``(I + L)^-1``: at the plant input ``L_i = K P``, at the plant output
   ``L_o = P K`` (with a ``-`` for ``Feedback.POSITIVE``).
-* A pure actuation delay ``delay`` (s) sits at the plant input. It is exact in every frequency
-  response (``exp(-s tau)``, or ``z^-m`` for a sampled loop) and, for continuous-time loops,
-  replaced by a Pade approximant of order ``pade_order`` only to compute closed-loop poles.
+* A pure actuation delay ``delay`` (s) sits at the plant input, and each sensor may report
+  its output late by its own latency (``sensor_delays``, s, by sensor name). Both are exact in
+  every frequency response (``exp(-s tau)``, or ``z^-m`` for a discrete plant) and, for
+  continuous-time loops, replaced by a Pade approximant of order ``pade_order`` only to
+  compute closed-loop poles.
 * Sampled loops: when the controller is discrete and the plant continuous, the plant is
-  sampled with a zero-order hold at the controller period (exact at the sampling instants).
+  sampled with a zero-order hold at the controller period together with both delays, of any
+  length, fractional samples included (:mod:`acs.analysis.sampling`: exact at the sampling
+  instants). The continuous plant is kept (:attr:`FeedbackLoop.continuous`): its poles are the
+  physical modes, which :meth:`FeedbackLoop.modes` reports with their folded frequencies.
 
 Loop-at-a-time: the SISO loop seen when channel ``i`` alone is broken and the others stay
 closed is ``l_i = L_ii - L_ir (I + L_rr)^-1 L_ri`` (``r``: the other channels).
@@ -24,13 +29,21 @@ closed is ``l_i = L_ii - L_ir (I + L_rr)^-1 L_ri`` (``r``: the other channels).
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 
 import control as ct
 import numpy as np
 
-from acs.analysis.freqresp import ComplexArray, FloatArray, ModalResponse, select_channels
+from acs.analysis.freqresp import (
+    ComplexArray,
+    FloatArray,
+    ModalResponse,
+    PlantMode,
+    select_channels,
+)
 from acs.analysis.results import Result
+from acs.analysis.sampling import folded_frequency, pole_image, sample_with_delays
 from acs.errors import AcsInputError
 
 
@@ -112,7 +125,9 @@ class FeedbackLoop:
     actuators, sensors : the plant input/output names of the loop, in the controller's output/
         input order (default: the controller's own signal names).
     feedback : :class:`Feedback` sign convention of ``controller``.
-    delay : pure delay at the plant input, s (>= 0; a multiple of the period when sampled).
+    delay : pure delay at the plant input, s (>= 0; any length when a continuous plant is
+        sampled here, a whole number of periods for a discrete plant).
+    sensor_delays : latency of each named sensor, s (same rules; unnamed sensors: none).
     pade_order : order of the Pade approximant used for closed-loop poles (continuous delay).
     name : label of the loop in results.
     """
@@ -126,6 +141,7 @@ class FeedbackLoop:
         sensors: tuple[str, ...] | None = None,
         feedback: Feedback = Feedback.NEGATIVE,
         delay: float = 0.0,
+        sensor_delays: Mapping[str, float] | None = None,
         pade_order: int = 8,
         name: str = "loop",
     ) -> None:
@@ -156,42 +172,109 @@ class FeedbackLoop:
         delay = float(delay)
         if not np.isfinite(delay) or delay < 0.0:
             raise AcsInputError(f"loop {name!r}: delay must be >= 0 s, got {delay}")
+        lat = dict(sensor_delays or {})
+        for k, v in lat.items():
+            if k not in sensors:
+                raise AcsInputError(
+                    f"loop {name!r}: sensor delay for {k!r}, which is not a loop sensor; "
+                    f"sensors: {list(sensors)}"
+                )
+            if not np.isfinite(float(v)) or float(v) < 0.0:
+                raise AcsInputError(f"loop {name!r}: sensor delay of {k!r} must be >= 0 s, got {v}")
         if int(pade_order) < 1:
             raise AcsInputError(f"loop {name!r}: pade_order must be >= 1, got {pade_order}")
         dt_p, dt_k = _timebase(plant), _timebase(controller)
         P = select_channels(plant, actuators, sensors)
         self.sampling = "none"
-        if dt_k and not dt_p:
-            P = ct.sample_system(P, dt_k, method="zoh")
-            self.sampling = "zoh"
-        elif dt_p and not dt_k:
+        self.continuous: ct.StateSpace | None = None if dt_p else P
+        if dt_p and not dt_k:
             raise AcsInputError(
                 f"loop {name!r}: discrete plant (dt = {dt_p} s) with a continuous controller; "
                 "discretise the controller first"
             )
-        elif dt_p and dt_k and abs(dt_p - dt_k) > 1e-12 * dt_k:
+        if dt_p and dt_k and abs(dt_p - dt_k) > 1e-12 * dt_k:
             raise AcsInputError(
                 f"loop {name!r}: plant period {dt_p} s differs from controller period {dt_k} s"
             )
         self.dt = dt_k or dt_p
-        if self.dt:
-            m = delay / self.dt
-            if abs(m - round(m)) > 1e-9 * max(1.0, m):
-                raise AcsInputError(
-                    f"loop {name!r}: a sampled loop's delay must be a multiple of the period "
-                    f"{self.dt} s, got {delay} s"
-                )
+        self.sensor_delays = tuple(float(lat.get(n, 0.0)) for n in sensors)
+        self.delay = delay
+        if dt_p:
+            for what, d in (("delay", delay), *(("sensor delay", x) for x in self.sensor_delays)):
+                m = d / self.dt
+                if abs(m - round(m)) > 1e-9 * max(1.0, m):
+                    raise AcsInputError(
+                        f"loop {name!r}: a discrete plant's {what} must be a multiple of the "
+                        f"period {self.dt} s, got {d} s (give the continuous plant instead)"
+                    )
+        self.embedded_delays = bool(dt_k and not dt_p)
+        if self.embedded_delays:
+            A, B, C, D = _matrices(P)
+            Ad, Bd, Cd, Dd, names = sample_with_delays(
+                A,
+                B,
+                C,
+                D,
+                dt_k,
+                input_delay=delay,
+                output_delays=self.sensor_delays,
+                input_names=actuators,
+                output_names=sensors,
+                state_names=P.state_labels if P.nstates else (),
+            )
+            P = ct.ss(
+                Ad,
+                Bd,
+                Cd,
+                Dd,
+                dt_k,
+                inputs=list(actuators),
+                outputs=list(sensors),
+                states=list(names) if names else None,
+                name=f"{P.name}_sampled",
+            )
+            self.sampling = "zoh"
         self.name = name
         self.plant = P
         self.controller = controller
         self.actuators = actuators
         self.sensors = sensors
         self.feedback = feedback
-        self.delay = delay
         self.pade_order = int(pade_order)
         self.P = ModalResponse.from_statespace(P)
+        self.Pc = (
+            None if self.continuous is None else ModalResponse.from_statespace(self.continuous)
+        )
         self.K = ModalResponse.from_statespace(controller)
         self._sign = -1.0 if feedback is Feedback.NEGATIVE else 1.0
+
+    @property
+    def total_delays(self) -> FloatArray:
+        """Delay from a command to each sensor's reading, s (actuation + sensor latency)."""
+        return self.delay + np.asarray(self.sensor_delays, dtype=float)
+
+    def modes(self, *, zeta_max: float = 0.3) -> tuple[PlantMode, ...]:
+        """Lightly damped plant modes. With the continuous plant known (a continuous loop, or
+        one sampled here) they are its physical modes: ``omega``/``zeta`` of the continuous
+        pole, ``index`` into :attr:`Pc`, and for a sampled loop the folded frequency at which
+        each shows in the sampled loop (``aliased`` above the Nyquist frequency). A discrete
+        plant given as such only has the ``log(z)/dt`` images (``physical = False``)."""
+        if self.Pc is None:
+            return tuple(replace(m, physical=False) for m in self.P.modes(zeta_max=zeta_max))
+        out = []
+        for m in self.Pc.modes(zeta_max=zeta_max):
+            wd = m.omega * np.sqrt(max(0.0, 1.0 - m.zeta * m.zeta))
+            if not self.dt:
+                out.append(replace(m, folded_omega=wd))
+                continue
+            out.append(
+                replace(
+                    m,
+                    folded_omega=float(folded_frequency(wd, self.dt)),
+                    aliased=bool(wd > np.pi / self.dt),
+                )
+            )
+        return tuple(out)
 
     @property
     def sign(self) -> float:
@@ -207,16 +290,51 @@ class FeedbackLoop:
         return self.P.variable(omega)
 
     def delay_factor(self, omega: FloatArray) -> ComplexArray:
-        """``exp(-j omega tau)`` (exact for both time bases)."""
-        return np.exp(-1j * np.asarray(omega, float) * self.delay)
+        """Delay factors applied to :attr:`P`'s response, ``(nw, ny, 1)``: ``exp(-j omega
+        D_i)`` per sensor row (exact for both time bases), ones when the delays are inside
+        the sampled plant already."""
+        w = np.atleast_1d(np.asarray(omega, float))
+        if self.embedded_delays:
+            return np.ones((w.size, len(self.sensors), 1), complex)
+        return np.exp(-1j * w[:, None, None] * self.total_delays[None, :, None])
 
     def responses(
-        self, omega: FloatArray, *, plant: ModalResponse | None = None
+        self, omega: FloatArray, *, plant: PlantEvaluator | None = None
     ) -> tuple[ComplexArray, ComplexArray]:
-        """``P`` (incl. delay) and ``K`` at ``omega``: shapes ``(nw, ny, nu)``, ``(nw, nu, ny)``."""
+        """``P`` (incl. delays) and ``K`` at ``omega``: shapes ``(nw, ny, nu)``, ``(nw, nu, ny)``.
+        ``plant`` replaces :attr:`P` (e.g. a perturbed one, :meth:`moved_mode`)."""
         w = np.atleast_1d(np.asarray(omega, float))
-        Pw = (plant or self.P).frequency_response(w) * self.delay_factor(w)[:, None, None]
+        Pw = (plant or self.P).frequency_response(w) * self.delay_factor(w)
         return Pw, self.K.frequency_response(w)
+
+    def mode_image(
+        self, index: int, omega: FloatArray, *, pole: complex | None = None
+    ) -> ComplexArray:
+        """Contribution of the physical mode ``index`` of :attr:`Pc` (its pole pair,
+        optionally moved to the continuous ``pole`` with its numerator kept,
+        :meth:`ModalResponse.moved_pair`) to the plant response :attr:`P` (delays included)
+        at ``omega``: the sampled image (:func:`acs.analysis.sampling.pole_image`) or the
+        continuous pair times its delays."""
+        if self.Pc is None:
+            raise ValueError(f"loop {self.name!r}: the continuous plant is not known")
+        w = np.atleast_1d(np.asarray(omega, float))
+        Pc = self.Pc
+        if pole is None:
+            j, p, R = Pc.partner(index), Pc.poles[index], Pc.residues[index]
+        else:
+            j, p, R = Pc.moved_pair(index, pole)
+        if not self.dt:
+            return Pc.pair_response(index, 1j * w, pole=pole) * self.delay_factor(w)
+        z = np.exp(1j * w * self.dt)
+        d = self.total_delays
+        return pole_image(p, R, z, self.dt, d) + pole_image(np.conj(p), np.conj(R), z, self.dt, d)
+
+    def moved_mode(self, index: int, pole: complex) -> PlantEvaluator:
+        """The plant :attr:`P` with physical mode ``index`` moved to the continuous ``pole``
+        (mode shape kept; see :meth:`mode_image`)."""
+        if self.Pc is None:
+            return self.P.with_pole(index, pole)
+        return _MovedMode(self, index, complex(pole))
 
     def loop_response(
         self, omega: FloatArray, at: LoopPoint, *, plant: ModalResponse | None = None
@@ -248,8 +366,20 @@ class FeedbackLoop:
         return ct.ss(A, B, C, D, self.dt if self.dt else 0, name=f"{self.name}_cl")
 
     def _plant_with_delay(self) -> ct.StateSpace:
+        if self.embedded_delays:
+            return self.plant
+        P = self.plant
         blk = _delay_block(len(self.actuators), self.delay, self.dt, self.pade_order)
-        return self.plant if blk is None else ct.series(blk, self.plant)
+        if blk is not None:
+            P = ct.series(blk, P)
+        if any(self.sensor_delays):
+            outs = [
+                _delay_block(1, d, self.dt, self.pade_order)
+                or ct.ss([], [], [], [[1.0]], self.dt if self.dt else 0)
+                for d in self.sensor_delays
+            ]
+            P = ct.series(P, ct.append(*outs) if len(outs) > 1 else outs[0])
+        return P
 
     def _closed_loop_matrices(
         self, *, open_channel: tuple[LoopPoint, int] | None = None
@@ -294,7 +424,7 @@ class FeedbackLoop:
         else:
             bad = p.real >= -tol * np.maximum(1.0, np.abs(p))
             absc = float(np.max(p.real)) if p.size else -np.inf
-        if self.delay == 0.0:
+        if self.delay == 0.0 and not any(self.sensor_delays):
             model = "none"
         else:
             model = "exact" if self.dt else f"pade{self.pade_order}"
@@ -308,6 +438,26 @@ class FeedbackLoop:
             tol=tol,
             delay_model=model,
         )
+
+
+class PlantEvaluator:
+    """What a loop needs of a plant: its response at frequencies (rad/s)."""
+
+    def frequency_response(self, omega: FloatArray) -> ComplexArray:  # pragma: no cover
+        raise NotImplementedError
+
+
+class _MovedMode(PlantEvaluator):
+    """:attr:`FeedbackLoop.P` with one physical mode moved (:meth:`FeedbackLoop.moved_mode`)."""
+
+    def __init__(self, loop: FeedbackLoop, index: int, pole: complex) -> None:
+        self._loop, self._index, self._pole = loop, index, pole
+
+    def frequency_response(self, omega: FloatArray) -> ComplexArray:
+        w = np.atleast_1d(np.asarray(omega, float))
+        lp = self._loop
+        delta = lp.mode_image(self._index, w, pole=self._pole) - lp.mode_image(self._index, w)
+        return lp.P.frequency_response(w) + delta / lp.delay_factor(w)
 
 
 def loop_at_a_time(L: ComplexArray, channel: int) -> ComplexArray:
@@ -338,4 +488,11 @@ def loop_at_a_time(L: ComplexArray, channel: int) -> ComplexArray:
     return out
 
 
-__all__ = ["Feedback", "FeedbackLoop", "LoopPoint", "Stability", "loop_at_a_time"]
+__all__ = [
+    "Feedback",
+    "FeedbackLoop",
+    "LoopPoint",
+    "PlantEvaluator",
+    "Stability",
+    "loop_at_a_time",
+]

@@ -128,8 +128,10 @@ def test_timebase_errors():
     Kd = ct.ss([], [], [], [[KP, KD]], 0.2, inputs=["theta_x", "omega_x"], outputs=["T_x"])
     with pytest.raises(AcsInputError, match="differs"):
         FeedbackLoop(Pd, Kd)
+    Kd1 = ct.ss([], [], [], [[KP, KD]], 0.1, inputs=["theta_x", "omega_x"], outputs=["T_x"])
     with pytest.raises(AcsInputError, match="multiple of the period"):
-        FeedbackLoop(loop.plant, Kd, delay=0.05)
+        FeedbackLoop(Pd, Kd1, delay=0.05)  # a discrete plant cannot take a fractional delay
+    FeedbackLoop(loop.plant, Kd, delay=0.05)  # the continuous plant is sampled with it exactly
     with pytest.raises(AcsInputError, match="StateSpace"):
         FeedbackLoop(ct.tf(1, [1, 0]), loop.controller)  # type: ignore[arg-type]
     with pytest.raises(AcsInputError, match="channel must be"):

@@ -1,0 +1,234 @@
+"""A continuous plant as a discrete controller sees it: zero-order hold, delays of any length.
+
+The controller samples its sensors at ``t_k = k T`` and its command ``u_k`` reaches the plant
+after the **actuation delay** ``tau_a`` (computational plus transport), held until the next
+command arrives (zero-order hold). Sensor ``i`` reports the plant output of ``tau_i``
+earlier (**sensor latency**, e.g. a star tracker's): ``y_meas,i(t_k) = y_i(t_k - tau_i)``.
+Both delays are of any length, fractional samples included; they are exact here, as the
+closed-loop simulation (:mod:`acs.verify.simulator`) flies them.
+
+For a linear time-invariant plant a sensor latency acts on its row exactly as an actuation
+delay would (``y_i(t_k - tau_i)`` is the response to the input delayed by ``tau_i``), so row
+``i`` of the sampled plant is the modified z-transform of ``P(s) e^{-s D_i}`` with the
+**total delay** ``D_i = tau_a + tau_i = (M_i + phi_i) T``, ``M_i`` whole samples and
+``0 <= phi_i < 1``. A first-order term ``R / (s - lam)`` of ``P`` maps to ([1]_ §2.6, the
+modified z-transform; derived for a unit pulse held over ``[D_i, D_i + T)``)
+
+.. math::
+
+    H(z) = \\frac{R}{\\lambda} z^{-(M_i + 1)} \\Big( a + \\frac{b}{z - e^{\\lambda T}} \\Big),
+    \\quad a = e^{\\lambda (1 - \\phi_i) T} - 1,
+    \\quad b = e^{\\lambda (1 - \\phi_i) T} (e^{\\lambda T} - 1),
+
+(:func:`pole_image`), which for ``phi_i = 0`` is the familiar ``R (e^{lam T} - 1) /
+(lam (z - e^{lam T})) z^{-M_i}``. The discrete pole ``e^{lam T}`` is the physical pole
+*folded*: a mode of damped frequency ``omega_d`` above the Nyquist frequency ``pi / T`` shows
+in the sampled loop at :func:`folded_frequency` ``|omega_d - k 2 pi / T|`` (``k`` the nearest
+integer), with the same decay rate.
+
+:func:`sample_with_delays` builds an exact state-space realisation for closed-loop poles
+and for the frequency response: the plant state at the sampling instants, the commands still
+in flight, and per delayed sensor the output taken ``phi_i T`` after an instant and held
+``M_i + 1`` samples.
+
+References
+----------
+.. [1] G. F. Franklin, J. D. Powell, M. Workman, *Digital Control of Dynamic Systems*, 3rd ed.,
+   1998.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from acs.analysis.freqresp import ComplexArray, FloatArray
+from acs.errors import AcsInputError
+
+#: delays within this many periods of a whole number of samples count as whole (float noise)
+WHOLE_SAMPLE_TOL = 1e-9
+
+
+def split_delay(delay: float, dt: float) -> tuple[int, float]:
+    """``delay = (M + phi) dt`` with ``M`` whole samples and ``0 <= phi < 1``."""
+    m = delay / dt
+    r = round(m)
+    if abs(m - r) <= WHOLE_SAMPLE_TOL * max(1.0, m):
+        return int(r), 0.0
+    whole = int(np.floor(m))
+    return whole, float(m - whole)
+
+
+def folded_frequency(omega: float | FloatArray, dt: float) -> float | FloatArray:
+    """Frequency (rad/s) in ``[0, pi/dt]`` at which a sampled sinusoid of ``omega`` appears."""
+    ws = 2.0 * np.pi / dt
+    w = np.abs(np.asarray(omega, dtype=float))
+    f = np.abs(w - ws * np.round(w / ws))
+    return float(f) if np.ndim(f) == 0 else f
+
+
+def _zoh(A: FloatArray, B: FloatArray, h: float) -> tuple[FloatArray, FloatArray]:
+    """``(e^{A h}, int_0^h e^{A r} dr B)`` (``h >= 0``)."""
+    n, m = B.shape
+    if h == 0.0:
+        return np.eye(n), np.zeros((n, m))
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A * h
+    M[:n, n:] = B * h
+    E = sla.expm(M)
+    return E[:n, :n], E[:n, n:]
+
+
+def _input_window(
+    A: FloatArray, B: FloatArray, h: float, g: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Over ``[t_j, t_j + h]`` the input is ``v_{j-1}`` until ``t_j + g`` and ``v_j`` after:
+    ``x(t_j + h) = E x_j + G_old v_{j-1} + G_new v_j``. Returns ``(E, G_old, G_new)``."""
+    E, _ = _zoh(A, B, h)
+    if h <= g:
+        _, G = _zoh(A, B, h)
+        return E, G, np.zeros_like(G)
+    Eh, G_new = _zoh(A, B, h - g)
+    _, Gg = _zoh(A, B, g)
+    return E, Eh @ Gg, G_new
+
+
+def sample_with_delays(
+    A: FloatArray,
+    B: FloatArray,
+    C: FloatArray,
+    D: FloatArray,
+    dt: float,
+    *,
+    input_delay: float = 0.0,
+    output_delays: Sequence[float] | None = None,
+    input_names: Sequence[str] = (),
+    output_names: Sequence[str] = (),
+    state_names: Sequence[str] = (),
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, tuple[str, ...]]:
+    """Exact discrete realisation of a continuous plant under ZOH and delays (module
+    docstring). Returns ``(Ad, Bd, Cd, Dd, state_names)``.
+
+    States, in order: the plant state ``x_k``; the commands in flight ``u_{k-1} ..
+    u_{k-M_a-1}`` (``<input>_sent<j>``, only as many as the actuation delay needs); per
+    delayed sensor its taps ``<output>_tap<j>``. The plant states keep their names.
+    """
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (A, B, C, D))
+    n, nu = B.shape
+    ny = C.shape[0]
+    if not (np.isfinite(dt) and dt > 0.0):
+        raise AcsInputError(f"sample period must be > 0 s, got {dt}")
+    out_d = np.zeros(ny) if output_delays is None else np.asarray(output_delays, dtype=float)
+    for d in (input_delay, *out_d):
+        if not np.isfinite(d) or d < 0.0:
+            raise AcsInputError(f"delays must be finite and >= 0 s, got {d}")
+    ins = list(input_names) or [f"u{j}" for j in range(nu)]
+    outs = list(output_names) or [f"y{i}" for i in range(ny)]
+    xs = list(state_names) or [f"x{i}" for i in range(n)]
+    Ma, phi_a = split_delay(float(input_delay), dt)
+    g = phi_a * dt
+    # commands in flight: u_{k-1} .. u_{k-L}; v_k = u_{k-Ma} (applied from t_k + g), and
+    # v_{k-1} = u_{k-Ma-1} (applied until t_k + g)
+    L = Ma + (1 if g > 0.0 else 0)
+    nb = L * nu
+
+    def v_cols(lag: int) -> tuple[np.ndarray, np.ndarray]:
+        """(state columns, input columns) selecting ``u_{k-lag}`` (lag 0: the input)."""
+        S = np.zeros((nu, nb))
+        U = np.zeros((nu, nu))
+        if lag == 0:
+            U[:] = np.eye(nu)
+        else:
+            S[:, (lag - 1) * nu : lag * nu] = np.eye(nu)
+        return S, U
+
+    Sn, Un = v_cols(Ma)  # v_k
+    So, Uo = v_cols(Ma + 1) if g > 0.0 else (np.zeros((nu, nb)), np.zeros((nu, nu)))
+    E, G_old, G_new = _input_window(A, B, dt, g)
+    # plant rows: x_{k+1} = E x_k + G_old v_{k-1} + G_new v_k
+    Ax = np.hstack([E, G_old @ So + G_new @ Sn])
+    Bx = G_old @ Uo + G_new @ Un
+    # buffer rows: shift u_k into the first slot
+    Ab = np.zeros((nb, n + nb))
+    Bb = np.zeros((nb, nu))
+    if nb:
+        Bb[:nu] = np.eye(nu)
+        Ab[nu:, n : n + nb - nu] = np.eye(nb - nu)
+    # sensors: y_meas,i(k) = C_i x(t_k - tau_i) (+ D_i w there)
+    tap_names: list[str] = []
+    Dd = np.zeros((ny, nu))
+    taps: list[tuple[int, int]] = []  # (row, first tap index) of delayed sensors
+    for i in range(ny):
+        Mi, phi_i = split_delay(float(out_d[i]), dt)
+        if Mi == 0 and phi_i == 0.0:
+            continue
+        taps.append((i, len(tap_names)))
+        depth = Mi + (1 if phi_i > 0.0 else 0)
+        tap_names += [f"{outs[i]}_tap{j + 1}" for j in range(depth)]
+    nt = len(tap_names)
+    N = n + nb + nt
+    Ad = np.zeros((N, N))
+    Bd = np.zeros((N, nu))
+    Ad[:n, : n + nb] = Ax
+    Bd[:n] = Bx
+    Ad[n : n + nb, : n + nb] = Ab
+    Bd[n : n + nb] = Bb
+    Cd = np.zeros((ny, N))
+    # undelayed rows: y = C x_k + D w(t_k), w(t_k) = v_k if g == 0 else v_{k-1}
+    Sw, Uw = (Sn, Un) if g == 0.0 else (So, Uo)
+    for i in range(ny):
+        Cd[i, :n] = C[i]
+        Cd[i, n : n + nb] = D[i] @ Sw
+        Dd[i] = D[i] @ Uw
+    for i, t0 in taps:
+        Mi, phi_i = split_delay(float(out_d[i]), dt)
+        depth = Mi + (1 if phi_i > 0.0 else 0)
+        k0 = n + nb + t0
+        if phi_i > 0.0:
+            # sample y_i at t_k + (1 - phi_i) T from x_k and the commands acting then
+            h = (1.0 - phi_i) * dt
+            Eh, Go, Gn = _input_window(A, B, h, g)
+            # the input acting at t_k + h (for the feedthrough)
+            Ds, Du = (So, Uo) if (g > 0.0 and h < g) else (Sn, Un)
+            row_x = C[i] @ Eh
+            row_b = C[i] @ (Go @ So + Gn @ Sn) + D[i] @ Ds
+            row_u = C[i] @ (Go @ Uo + Gn @ Un) + D[i] @ Du
+        else:
+            row_x = C[i]
+            row_b = D[i] @ Sw
+            row_u = D[i] @ Uw
+        Ad[k0, :n] = row_x
+        Ad[k0, n : n + nb] = row_b
+        Bd[k0] = row_u
+        for j in range(1, depth):
+            Ad[k0 + j, k0 + j - 1] = 1.0
+        Cd[i] = 0.0
+        Cd[i, k0 + depth - 1] = 1.0
+        Dd[i] = 0.0
+    sent = [f"{ins[j]}_sent{lag + 1}" for lag in range(L) for j in range(nu)]
+    return Ad, Bd, Cd, Dd, tuple(xs) + tuple(sent) + tuple(tap_names)
+
+
+def pole_image(
+    lam: complex, R: ComplexArray, z: ComplexArray, dt: float, total_delays: FloatArray
+) -> ComplexArray:
+    """Sampled image of the continuous term ``R / (s - lam)`` (``R``: ``(ny, nu)``) at the
+    points ``z`` with the total delay of each output row (module docstring); shape
+    ``(len(z), ny, nu)``. ``lam`` must be nonzero."""
+    z = np.atleast_1d(np.asarray(z, dtype=complex))
+    out = np.empty((z.size,) + R.shape, complex)
+    e_t = np.exp(lam * dt)
+    for i, d in enumerate(np.asarray(total_delays, dtype=float)):
+        M, phi = split_delay(float(d), dt)
+        e_f = np.exp(lam * (1.0 - phi) * dt)
+        a = e_f - 1.0
+        b = e_f * (e_t - 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = z ** (-(M + 1)) * (a + b / (z - e_t)) / lam
+        out[:, i, :] = f[:, None] * R[i][None, :]
+    return out
+
+
+__all__ = ["folded_frequency", "pole_image", "sample_with_delays", "split_delay"]
