@@ -69,6 +69,10 @@ def _out_dir(args: argparse.Namespace, label: str) -> Path:
     return out
 
 
+def _seconds(v: float | None, missing: str = "not settled") -> str:
+    return missing if v is None else f"{v:.4g} s"
+
+
 def _text_summary(res, paths) -> str:  # noqa: ANN001
     import numpy as np
 
@@ -81,9 +85,18 @@ def _text_summary(res, paths) -> str:  # noqa: ANN001
         f"{res.info['real_time_factor']:.0f}x real time"
     ]
     if m.settle_band is not None:
-        st = "not settled" if m.settling_time is None else f"{m.settling_time:.4g} s"
-        ov = "-" if m.overshoot is None else f"{100 * m.overshoot:.3g} %"
-        lines.append(f"  settling {st} (band {m.settle_band * deg:.3g} deg), overshoot {ov}")
+        lines.append(
+            f"  settling {_seconds(m.settling_time)} from the manoeuvre start "
+            f"({m.manoeuvre_start:.4g} s), tracking settling "
+            f"{_seconds(m.tracking_settling_time)} from the reference end "
+            f"({m.manoeuvre_end:.4g} s); band {m.settle_band * deg:.3g} deg"
+        )
+    if m.overshoot is not None:
+        lines.append(
+            f"  step ({m.manoeuvre_angle * deg:.4g} deg): overshoot {100 * m.overshoot:.3g} %, "
+            f"rise (10-90 %) {_seconds(m.rise_time, '-')}, peak time "
+            f"{_seconds(m.peak_time, '-')} from the manoeuvre start"
+        )
     w0, w1, rw = m.window
     lines.append(
         f"  bus pointing: peak {m.bus.peak * deg:.4g} deg, APE {m.bus.ape * deg:.4g} "

@@ -262,21 +262,28 @@ def _flexible(review: DesignReview) -> str:
     return "".join(parts)
 
 
+def _settling(v: float | None, band: float | None) -> str:
+    return "not settled" if v is None and band else fmt(v)
+
+
 def _flights(review: DesignReview) -> str:
+    """Flight metrics (acs.verify.metrics): settling from the manoeuvre start on the error
+    to the final target, tracking settling from the reference end, stepinfo quantities."""
     rows = []
     for f in review.flights:
         if f.result is None:
-            rows.append([f.scenario, "FAILED: " + f.failure, "", "", "", "", "", ""])
+            rows.append([f.scenario, "FAILED: " + f.failure] + [""] * 9)
             continue
         m = f.result.metrics
         deg = 180.0 / math.pi
         rows.append(
             [
                 f.scenario,
-                "not settled"
-                if m.settling_time is None and m.settle_band
-                else fmt(m.settling_time),
+                _settling(m.settling_time, m.settle_band),
+                _settling(m.tracking_settling_time, m.settle_band),
                 fmt(None if m.overshoot is None else 100 * m.overshoot),
+                fmt(m.rise_time),
+                fmt(m.peak_time),
                 fmt(m.bus.ape * deg),
                 fmt(m.bus.rpe * deg),
                 fmt(max(m.torque_peak)),
@@ -287,8 +294,11 @@ def _flights(review: DesignReview) -> str:
     return _table(
         [
             "scenario",
-            "settling s",
+            "settling s (from start)",
+            "tracking settling s (from end)",
             "overshoot %",
+            "rise 10-90 % s",
+            "peak time s",
             "APE deg",
             "RPE deg",
             "torque peak N m",
