@@ -44,9 +44,10 @@ __all__ = [
     "SamplingSpec",
 ]
 
-#: Loop names a requirement may name: the body-torque channels at the plant input, and
-#: ``mimo`` for all three at once.
-LOOP_NAMES = ("T_x", "T_y", "T_z", "mimo")
+#: Loop names a requirement may name: the body-torque channels at the plant input,
+#: ``mimo`` for all three at once, ``mimo_io`` for every plant input and output at once
+#: (input-output disk margin; disk and disk-based gain/phase margins only).
+LOOP_NAMES = ("T_x", "T_y", "T_z", "mimo", "mimo_io")
 
 
 class ControllerFamily(enum.Enum):

@@ -18,14 +18,23 @@ quantity                      per channel ``T_x, T_y, T_z``                  loo
 ``flexible_attenuation_db``   every kept flexible mode, all input channels   (same)
 ============================  =============================================  =================
 
+Loop ``mimo_io`` (``gain_margin_db``, ``disk_gain_margin_db``, ``phase_margin_deg`` only):
+the disk-based gain/phase margin of the input-output disk margin, every plant input *and*
+output perturbed at once (:func:`acs.analysis.disk.io_disk_margin`, MATLAB's ``MMIO``).
+
+Every requirement row (value, worst item, verdict) comes from one binding item (the worst
+failing one, else the one with the least margin; :class:`RequirementResult`), and says why.
+
 ``flexible_attenuation_db`` assesses each lightly damped mode of the plant over
 ``frequency_dispersion`` (default 0.2) and the damping range of
 :class:`acs.analysis.ModeUncertainty`: with ``stabilisation = "gain"`` (default) every mode
 must be gain-stabilised by ``min`` dB; with ``"gain_or_phase"`` a mode may instead be
 phase-stabilised with every local 0 dB crossing's ``|PM|`` >= ``phase_margin_deg``
 (default 30 deg); a phase-stabilised mode with no local crossing lies inside the bandwidth and
-is covered by the rigid-body margins (reported as such). The value is the smallest
-attenuation of the gain-stabilised modes.
+is covered by the rigid-body margins (reported as such). A passing row shows the smallest
+attenuation of the gain-stabilised modes (dB); a failing one its binding mode: a
+phase-stabilised mode with its PM in deg ("phase-stabilised, PM x deg < y"), or a mode
+short of ``min`` dB, whichever falls shortest relative to its own limit.
 
 ``over = "hinge_angles"`` (gain, phase, modulus, delay and disk margins): the requirement
 must hold at the design's operating point and at every angle of the hinge sweep (every hinged
@@ -240,9 +249,24 @@ def _result(
 
 
 def _channel_value(r: Requirement, analysis: LoopAnalysis, loop: str) -> float:
+    q = r.quantity
+    if loop == "mimo_io":
+        io = analysis.io_disk
+        if q not in (Quantity.GAIN_MARGIN_DB, Quantity.DISK_MARGIN_DB, Quantity.PHASE_MARGIN_DEG):
+            raise AcsInputError(
+                f"requirement {r.id!r}: {q.key} has no input-output form; loop 'mimo_io' "
+                "takes gain_margin_db, disk_gain_margin_db and phase_margin_deg"
+            )
+        if io is None:
+            raise AcsInputError(
+                f"requirement {r.id!r}: loop 'mimo_io' needs the loop analysed at both the "
+                "plant input and output (not available over the hinge angle)"
+            )
+        if q is Quantity.PHASE_MARGIN_DEG:
+            return io.phase_margin_deg
+        return min(-io.gain_margin_db[0], io.gain_margin_db[1])
     pa = analysis.input
     assert pa is not None
-    q = r.quantity
     if loop == "mimo":
         d = pa.multiloop_disk
         if q in (Quantity.GAIN_MARGIN_DB, Quantity.DISK_MARGIN_DB):

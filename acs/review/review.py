@@ -146,7 +146,8 @@ class DesignReview:
 
     def margins(self) -> dict[str, float]:
         """Flat margins of the design-plant loop, every one "larger is better": per loop point
-        and channel (``input.T_x.phase_margin_deg``...), multiloop (``input.mimo.disk_margin``)
+        and channel (``input.T_x.phase_margin_deg``...), multiloop (``input.mimo.disk_margin``),
+        inputs and outputs at once (``io.mimo.disk_margin``)
         and per flexible mode (``flexible.antenna_q1.attenuation_db``, at the default
         dispersion). Empty for an unstable loop."""
         a = self.analysis
@@ -166,6 +167,8 @@ class DesignReview:
                 out[f"{k}.disk_margin"] = c.disk.alpha
             out[f"{p}.mimo.disk_margin"] = pa.multiloop_disk.alpha
             out[f"{p}.mimo.modulus_margin"] = 1.0 / pa.sensitivity_peak
+        if a.io_disk is not None:  # every plant input and output perturbed at once
+            out["io.mimo.disk_margin"] = a.io_disk.alpha
         modes = self.flexible.get(DEFAULT_DISPERSION) or next(iter(self.flexible.values()), ())
         seen: dict[str, int] = {}
         for m in modes:

@@ -160,3 +160,51 @@ def test_decoupled_loop_io_margin_is_the_worst_channel() -> None:
     # both sides refine the same smooth minimum: 1e-9 relative
     assert d.alpha == pytest.approx(min(per_axis), rel=1e-9)
     assert d.alpha_max == pytest.approx(d.alpha, rel=1e-9)
+
+
+def _decoupled_loop():  # noqa: ANN202
+    """Three rigid axes, attitude sensors only, PD with roll-off ``tau``: the plant and
+    controller of :func:`_decoupled_pk` as a FeedbackLoop (no delay)."""
+    import control as ct
+
+    from acs.analysis import FeedbackLoop
+
+    tau = 0.05
+    A = np.zeros((6, 6))
+    B = np.zeros((6, 3))
+    C = np.zeros((3, 6))
+    for i in range(3):
+        A[2 * i, 2 * i + 1] = 1.0
+        B[2 * i + 1, i] = 1.0 / J
+        C[i, 2 * i] = 1.0
+    ax = ("x", "y", "z")
+    ys, us = [f"theta_{a}" for a in ax], [f"T_{a}" for a in ax]
+    P = ct.ss(A, B, C, 0, inputs=us, outputs=ys, name="rigid")
+    Kd = np.diag([KD[i] / tau for i in range(3)])
+    Kc = np.diag([KP[i] - KD[i] / tau for i in range(3)])
+    K = ct.ss(-np.eye(3) / tau, np.eye(3) / tau, Kc, Kd, inputs=ys, outputs=us, name="pd")
+    return FeedbackLoop(P, K, name="rigid")
+
+
+def test_analyse_loop_reports_the_io_margin() -> None:
+    """analyse_loop's io_disk (both points analysed) on the decoupled loop of (c) without
+    delay: the worst axis's closed form to 1e-9 (same reasoning as (c))."""
+    from acs.analysis import AnalysisSettings, LoopPoint, analyse_loop
+
+    loop = _decoupled_loop()
+    a = analyse_loop(loop, settings=AnalysisSettings(flexible=None))
+    assert a.io_disk is not None
+    assert a.io_disk.channels == ("T_x", "T_y", "T_z", "theta_x", "theta_y", "theta_z")
+    w = np.geomspace(1e-4, 1e2, 4000)
+
+    def l_axis(i: int):  # noqa: ANN202
+        def L(x):  # noqa: ANN001, ANN202
+            s = 1j * np.asarray(x, float)
+            return (KP[i] + KD[i] * s) / (0.05 * s + 1.0) / (J * s**2)
+
+        return L
+
+    want = min(_closed_form_io(l_axis(i), 0.0, w) for i in range(3))
+    assert a.io_disk.alpha == pytest.approx(want, rel=1e-9)
+    one = analyse_loop(loop, settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)))
+    assert one.io_disk is None

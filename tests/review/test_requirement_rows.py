@@ -8,6 +8,7 @@ built directly (no loop analysis), so the expected rows are known exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -154,3 +155,40 @@ def test_report_row_shows_the_binding_item_and_why() -> None:
     assert row["required"] == "≥ 6 dB (this item ≥ 30 deg)"
     row = dict(zip(REQ_HEAD, rows[1], strict=True))
     assert row["value"] == "7.55 dB" and row["verdict"] == "PASS" and row["why"] == ""
+
+
+def test_mimo_io_requirement_reads_the_io_disk_margin() -> None:
+    """loops = ["mimo_io"]: disk-based GM and PM of the input-output disk margin, whose
+    value tests/analysis/test_io_disk.py checks against closed forms; the disk_gain_phase
+    conversion is checked against python-control in tests/analysis/test_disk.py."""
+    from acs.analysis import AnalysisSettings, analyse_loop
+    from acs.analysis.disk import disk_gain_phase
+    from acs.errors import AcsInputError
+    from tests.analysis.test_io_disk import _decoupled_loop
+
+    a = analyse_loop(_decoupled_loop(), settings=AnalysisSettings(flexible=None))
+    assert a.io_disk is not None
+    gmin, gmax, pm = disk_gain_phase(a.io_disk.alpha)
+    gm_db = min(-20 * math.log10(gmin), 20 * math.log10(gmax))
+
+    def io(q: Quantity, limit: float, **params) -> Requirement:  # noqa: ANN003
+        return Requirement(id="io", quantity=q, limit=limit, loops=("mimo_io",), params=params)
+
+    from acs.review.requirements import evaluate_loop_requirement
+
+    for q, want in (
+        (Quantity.DISK_MARGIN_DB, gm_db),
+        (Quantity.GAIN_MARGIN_DB, gm_db),
+        (Quantity.PHASE_MARGIN_DEG, pm),
+    ):
+        res = evaluate_loop_requirement(io(q, 1.0), a)
+        assert res.passed and res.worst == "mimo_io"
+        assert res.value == pytest.approx(want, rel=1e-12)  # same alpha, same formula
+        bad = evaluate_loop_requirement(io(q, want + 1.0), a)
+        assert not bad.passed and "<" in bad.why and "mimo_io" in bad.message
+    with pytest.raises(AcsInputError, match="no input-output form"):
+        evaluate_loop_requirement(io(Quantity.DELAY_MARGIN_S, 0.1), a)
+    # hinge-sweep points are analysed at the plant input only: no io margin there
+    swept = dataclasses.replace(a, io_disk=None, output=None)
+    with pytest.raises(AcsInputError, match="both the plant input and output"):
+        evaluate_loop_requirement(io(Quantity.PHASE_MARGIN_DEG, 1.0), a, over=[("90", swept)])
