@@ -79,10 +79,11 @@ def progress_for(name: str, mode: str):  # noqa: ANN201
 
 def run(args: argparse.Namespace) -> int:
     from acs import __version__
+    from acs.analysis.results import to_builtin
     from acs.cli.reviewing import compare_baseline, load_spec, review_spec
     from acs.io.review_file import baseline_path
     from acs.report import write_report
-    from acs.report.html import REQ_HEAD, requirement_rows
+    from acs.report.html import REQ_HEAD, disk_summary, disk_summary_line, requirement_rows
 
     # Bad input first, before minutes of computation: every design must load.
     specs = [load_spec(p, need_requirements=True) for p in args.designs]
@@ -114,11 +115,21 @@ def run(args: argparse.Namespace) -> int:
                 "elapsed_s": elapsed,
                 "files": [str(files.html), str(files.pdf), str(files.json)],
                 "requirements": [r.as_dict() for r in review.requirements],
+                "multiloop_disk_margins": to_builtin(
+                    {
+                        k: dict(
+                            zip(("alpha", "gain_margin_db", "phase_margin_deg"), v, strict=True)
+                        )
+                        for k, v in disk_summary(review).items()
+                    }
+                ),
             }
         )
         if not args.json:
             print(f"{spec.name}: {'PASS' if ok else 'FAIL'} ({elapsed:.1f} s)")
             print(summary_table(requirement_rows(review), REQ_HEAD))
+            if line := disk_summary_line(review):
+                print(line)
             if comparison is not None:
                 print(f"baseline {bpath}: {len(comparison.regressions)} regressed")
                 for c in comparison.regressions:

@@ -99,7 +99,8 @@ def requirement_rows(review: DesignReview) -> list[list[str]]:
 
 
 def margin_rows(review: DesignReview) -> list[list[str]]:
-    """Per loop point and channel: GM up/down, PM, delay margin, modulus, disk, |S| peak."""
+    """Per loop point and channel: GM up/down, PM, delay margin, modulus, disk, |S| peak;
+    per point the multiloop disk margin, and the input-output one (``input+output``)."""
     rows = []
     a = review.analysis
     for pa in (a.input, a.output):
@@ -136,7 +137,41 @@ def margin_rows(review: DesignReview) -> list[list[str]]:
                 "",
             ]
         )
+    if a.io_disk is not None:  # every plant input and output perturbed at once
+        rows.append(io_margin_row(a.io_disk))
     return rows
+
+
+def disk_summary(review: DesignReview) -> dict[str, tuple[float, float, float]]:
+    """Multiloop disk margins of the design plant: ``point -> (alpha, disk GM dB, PM deg)``
+    for ``input``, ``output`` and ``input+output`` (those computed)."""
+    a = review.analysis
+    disks = [(pa.at.value, pa.multiloop_disk) for pa in (a.input, a.output) if pa is not None]
+    if a.io_disk is not None:
+        disks.append(("input+output", a.io_disk))
+    return {
+        k: (d.alpha, min(-d.gain_margin_db[0], d.gain_margin_db[1]), d.phase_margin_deg)
+        for k, d in disks
+    }
+
+
+def disk_summary_line(review: DesignReview) -> str:
+    """One line for the terminal: every multiloop disk margin with its GM/PM ("" if none)."""
+    parts = [
+        f"{k} α {fmt(al, 3)} (±{fmt(gm, 3)} dB, ±{fmt(pm, 3)} deg)"
+        for k, (al, gm, pm) in disk_summary(review).items()
+    ]
+    return "multiloop disk margins: " + ", ".join(parts) if parts else ""
+
+
+def io_margin_row(d) -> list[str]:  # noqa: ANN001
+    """The margin-table row of the input-output disk margin (``[alpha, alpha_max]`` when the
+    ``mu`` bound may be conservative)."""
+    alpha = fmt(d.alpha)
+    if d.alpha_max is not None and d.alpha_max > d.alpha * (1.0 + 1e-6):
+        alpha += f" (≤ {fmt(d.alpha_max)})"
+    gm_pm = f"±{_disk_gm(d)} / ±{fmt(d.phase_margin_deg)}"
+    return ["input+output", "multiloop", "", "", "", "", "", alpha, gm_pm, ""]
 
 
 MARGIN_HEAD = [
@@ -429,7 +464,9 @@ def render_html(
         out += [
             "<h2>Margins (design plant)</h2>",
             "<p>Loop-at-a-time (the other loops closed), sampled and delayed as designed; "
-            "crossings refined by root finding. GM↓: tolerated gain reduction.</p>",
+            "crossings refined by root finding. GM↓: tolerated gain reduction. Multiloop: "
+            "simultaneous independent disk perturbations of every channel at that point; "
+            "input+output: of every plant input and output at once.</p>",
             _table(MARGIN_HEAD, margin_rows(review), left=2),
             "<h3>Sensitivity peaks and bandwidth</h3>",
             _sensitivity(review),
@@ -490,4 +527,14 @@ def render_html(
     return "\n".join(out)
 
 
-__all__ = ["MARGIN_HEAD", "REQ_HEAD", "fmt", "margin_rows", "render_html", "requirement_rows"]
+__all__ = [
+    "MARGIN_HEAD",
+    "REQ_HEAD",
+    "disk_summary",
+    "disk_summary_line",
+    "fmt",
+    "io_margin_row",
+    "margin_rows",
+    "render_html",
+    "requirement_rows",
+]

@@ -192,3 +192,20 @@ def test_mimo_io_requirement_reads_the_io_disk_margin() -> None:
     swept = dataclasses.replace(a, io_disk=None, output=None)
     with pytest.raises(AcsInputError, match="both the plant input and output"):
         evaluate_loop_requirement(io(Quantity.PHASE_MARGIN_DEG, 1.0), a, over=[("90", swept)])
+
+
+def test_margin_table_and_terminal_line_show_the_io_margin() -> None:
+    from types import SimpleNamespace
+
+    from acs.analysis import AnalysisSettings, analyse_loop
+    from acs.report.html import MARGIN_HEAD, disk_summary_line, fmt, margin_rows
+    from tests.analysis.test_io_disk import _decoupled_loop
+
+    a = analyse_loop(_decoupled_loop(), settings=AnalysisSettings(flexible=None))
+    review = SimpleNamespace(analysis=a)
+    rows = [dict(zip(MARGIN_HEAD, r, strict=True)) for r in margin_rows(review)]  # type: ignore[arg-type]
+    io = [r for r in rows if r["point"] == "input+output"]
+    assert len(io) == 1 and io[0]["disk α"] == fmt(a.io_disk.alpha)  # decoupled: no gap shown
+    line = disk_summary_line(review)  # type: ignore[arg-type]
+    assert line.startswith("multiloop disk margins: input α ")
+    assert f"input+output α {fmt(a.io_disk.alpha, 3)}" in line
