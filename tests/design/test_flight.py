@@ -96,7 +96,10 @@ def test_two_wing_design_holds_under_disturbance() -> None:
     scn = parse_scenario(doc, where="two_wing_hold (test)", orbit=sc.orbit)
     res = fly(spec, scenario=scn)
     m = res.metrics
-    assert m.settling_time is not None and m.settling_time < 30.0
+    # settles within 30 s of the slew's end (the tracking settling time; the settling time
+    # from the slew start includes the 40 s slew)
+    assert m.tracking_settling_time is not None and m.tracking_settling_time < 30.0
+    assert m.settling_time is not None and m.settling_time < 40.0 + 30.0
     assert m.bus.peak < 0.05 * DEG  # tracking error of a 2 deg slew stays tiny
     assert m.drive_torque_peak and max(m.drive_torque_peak.values()) < 5.0
 

@@ -155,7 +155,7 @@ def test_flown_pd_step_settles_at_the_closed_form_of_its_sampled_loop() -> None:
     at or after the last band crossing of the damped sinusoid through those samples (poles
     ``ln(z)/dt``): within one sample. The continuous PD (poles of ``s^2 + 2 zeta wn s +
     wn^2``) settles 3.26 samples later at any rate (the zero-order hold acts as a faster
-    loop: ``wn' = wn (1 + 0.66 wn dt)``), so that is the offset, stated and tested too."""
+    loop: ``wn' = wn (1 + 0.35 wn dt)``), so that is the offset, stated and tested too."""
     zeta, bw_hz, dt = 0.7, 0.03, 0.01
     wn, band = 2 * math.pi * bw_hz, 0.05 * DEG
     J = 400.0 * np.eye(3)
@@ -198,6 +198,7 @@ def test_flown_pd_step_settles_at_the_closed_form_of_its_sampled_loop() -> None:
     k_check = np.arange(0, n, 997)
     assert np.max(np.abs(e_d(res.t[k_check]) - X[k_check, 0])) < 1e-12
     zeta_d = -sigma / abs(s)
+    assert abs(s) / wn - 1.0 == pytest.approx(0.35 * wn * dt, rel=0.01)  # docstring
     t_env = envelope_time(zeta_d, abs(s), band, math.hypot(a, c))
     t_d = last_band_crossing(e_d, band, t_env + 1.0)
     assert m.settling_time is not None
