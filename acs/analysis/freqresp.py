@@ -42,6 +42,16 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 from scipy.linalg import lapack
 
+from acs.analysis.freqresp_exact import (
+    DIRECT_MAX_STATES,
+    DirectEvaluator,
+    SchurEvaluator,
+    check_points,
+    contour_residues,
+    normwise_error,
+    rigid_tolerance,
+    s_image,
+)
 from acs.errors import AcsInputError
 
 if TYPE_CHECKING:
@@ -53,6 +63,9 @@ FloatArray = NDArray[np.float64]
 #: Default torque -> attitude channels of an acs plant (:mod:`acs.model.linearise` names).
 TORQUES = ("T_x", "T_y", "T_z")
 ATTITUDES = ("theta_x", "theta_y", "theta_z")
+
+#: Default ``check_tol`` of :meth:`ModalResponse.from_statespace` (see the class docstring).
+CHECK_TOL = 1e-11
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -145,6 +158,10 @@ class ModalResponse:
         input_labels: tuple[str, ...],
         output_labels: tuple[str, ...],
         pole_states: tuple[tuple[str, ...], ...],
+        exact: DirectEvaluator | SchurEvaluator | None = None,
+        delta: tuple[ComplexArray, ComplexArray] | None = None,
+        modal_error: float = 0.0,
+        rigid_tol: float = 0.0,
     ) -> None:
         self.poles = poles
         self.residues = residues
@@ -155,6 +172,40 @@ class ModalResponse:
         self.output_labels = output_labels
         self._pole_states = pole_states
         self._R_flat = residues.reshape(poles.size, len(output_labels) * len(input_labels))
+        self._exact = exact
+        nyu = len(output_labels) * len(input_labels)
+        self._delta = delta or (np.zeros(0, complex), np.zeros((0, nyu), complex))
+        self.modal_error = float(modal_error)
+        self.rigid_tol = float(rigid_tol)
+
+    @property
+    def evaluator(self) -> str:
+        """``"modal"`` (the fast pole-residue sum passed its self-check), ``"direct"`` (LU
+        solves, ``O(n^3)`` per point) or ``"schur"`` (back substitution on the Schur form,
+        ``O(n^2)`` per point, above ``DIRECT_MAX_STATES`` states)."""
+        if self._exact is None:
+            return "modal"
+        return "direct" if isinstance(self._exact, DirectEvaluator) else "schur"
+
+    def _copy(self, **changes: object) -> ModalResponse:
+        kw: dict[str, object] = dict(
+            poles=self.poles,
+            residues=self.residues,
+            A11=self._A11,
+            B1=self._B1,
+            C1=self._C1,
+            D=self.D,
+            dt=self.dt,
+            input_labels=self.input_labels,
+            output_labels=self.output_labels,
+            pole_states=self._pole_states,
+            exact=self._exact,
+            delta=self._delta,
+            modal_error=self.modal_error,
+            rigid_tol=self.rigid_tol,
+        )
+        kw.update(changes)
+        return ModalResponse(**kw)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -165,6 +216,7 @@ class ModalResponse:
         inputs: tuple[str, ...] | None = None,
         outputs: tuple[str, ...] | None = None,
         cond_max: float = 1e6,
+        check_tol: float = CHECK_TOL,
     ) -> ModalResponse:
         """Decompose ``sys`` (optionally only the named channels) once.
 
@@ -172,19 +224,23 @@ class ModalResponse:
         ----------
         sys : continuous or discrete ``StateSpace``.
         inputs, outputs : signal names to keep (default: all).
-        cond_max : eigenvalues with a condition number above this go to the dense block.
+        cond_max : eigenvalues with a condition number above this go to the dense block (as
+            do the rigid poles, ``|s| <= rigid_tol``; see :mod:`acs.analysis.freqresp_exact`).
+        check_tol : largest normwise difference between the modal sum and the Schur-form
+            solve at the check points for which the modal sum is used (else the Schur form).
         """
         sub = select_channels(sys, inputs, outputs)
         A = np.asarray(sub.A, dtype=float)
         B = np.asarray(sub.B, dtype=float)
         C = np.asarray(sub.C, dtype=float)
         D = np.asarray(sub.D, dtype=float).reshape(sub.noutputs, sub.ninputs)
-        dt = 0.0 if sub.dt in (None, 0, True) else float(sub.dt)
         if sub.dt is True:
             raise AcsInputError(f"system {sys.name!r}: discrete with unspecified sample period")
+        dt = 0.0 if sub.dt in (None, 0) else float(sub.dt)
         labels = tuple(sub.state_labels) if sub.nstates else ()
         n = A.shape[0]
         ins, outs = tuple(sub.input_labels), tuple(sub.output_labels)
+        common = dict(D=D, dt=dt, input_labels=ins, output_labels=outs)
         if n == 0:
             e = np.zeros((0, sub.noutputs, sub.ninputs), complex)
             z = np.zeros((0, 0), complex)
@@ -195,63 +251,44 @@ class ModalResponse:
                 B1=np.zeros((0, sub.ninputs), complex),
                 C1=np.zeros((sub.noutputs, 0), complex),
                 pole_states=(),
-                D=D,
-                dt=dt,
-                input_labels=ins,
-                output_labels=outs,
+                **common,  # type: ignore[arg-type]
             )
-        Ab, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
-        Bb = B / scale[:, None]
-        Cb = C * scale[None, :]
-        T, Z, k, lam, V = _block_diagonalise(Ab, cond_max)
-        T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
-        X = np.zeros((k, n - k))
-        if k and k < n:
-            X, sc, info = lapack.dtrsyl(T11, T22, -T12, isgn=-1)
-            if info < 0:
-                raise RuntimeError(f"dtrsyl failed (info {info})")
-            X = X / sc
-        Bz = Z.T @ Bb
-        Cz = Cb @ Z
-        # Y = [[I, X], [0, I]]:  B~ = Y^-1 Bz, C~ = Cz Y.
-        B1 = Bz[:k] - X @ Bz[k:]
-        B2 = Bz[k:]
-        C1 = Cz[:, :k]
-        C2 = Cz[:, :k] @ X + Cz[:, k:]
-        Bm = np.linalg.solve(V, B2) if n - k else np.zeros((0, B.shape[1]), complex)
-        Cm = C2 @ V
-        # The small defective block in complex upper-triangular form (back substitution).
-        if k:
-            T11, Q11 = sla.schur(T11.astype(complex), output="complex")
-            B1, C1 = Q11.conj().T @ B1, C1 @ Q11
-        else:
-            T11 = np.zeros((0, 0), complex)
-            B1, C1 = B1.astype(complex), C1.astype(complex)
-        residues = np.einsum("im,mj->mij", Cm, Bm)
-        # States of each diagonal pole's eigenvector, most dominant first (original coordinates;
-        # a state and its "_dot" rate count as one coordinate).
-        x_full = np.abs(scale[:, None] * (Z @ np.vstack([X @ V, V])))
-        coords = [lab.removesuffix("_dot") for lab in labels]
-        names: list[tuple[str, ...]] = []
-        for i in range(n - k):
-            if not labels:
-                names.append((f"mode{i + 1}",))
-                continue
-            best: dict[str, float] = {}
-            for j in np.argsort(-x_full[:, i])[:8]:
-                best.setdefault(coords[j], float(x_full[j, i]))
-            names.append(tuple(best))
-        return cls(
+        Ab, Bb, Cb, scale = _balance_system(A, B, C)
+        tol_s = rigid_tolerance(Ab, dt)
+        T, Z, k, lam, V, kappa = _block_diagonalise(Ab, cond_max, dt, tol_s)
+        form = _modal_form(T, Z, k, V, Bb, Cb)
+        T11, B1, C1, residues, XV = form
+        names = _pole_names(labels, scale, Z, XV, n - k)
+        ev = cls(
             poles=lam.astype(complex),
             residues=residues,
             A11=T11,
             B1=B1,
             C1=C1,
-            pole_states=tuple(names),
-            D=D,
-            dt=dt,
-            input_labels=ins,
-            output_labels=outs,
+            pole_states=names,
+            rigid_tol=tol_s,
+            **common,  # type: ignore[arg-type]
+        )
+        # Self-check against the backward-stable Schur-form solve (module docstring).
+        exact: DirectEvaluator | SchurEvaluator
+        if n <= DIRECT_MAX_STATES:
+            exact = DirectEvaluator(Ab, Bb, Cb)
+        else:
+            Tc, Zc = sla.rsf2csf(T, Z)
+            exact = SchurEvaluator(Tc, Zc.conj().T @ Bb, Cb @ Zc)
+        x = check_points(ev.poles, kappa, ev.dense_poles, dt, tol_s, check_tol)
+        ref = exact(x) + D.reshape(1, -1)
+        err = normwise_error(ev(x).reshape(x.size, -1), ref)
+        if err <= check_tol:
+            return ev._copy(modal_error=err)
+        nyu = len(ins) * len(outs)
+        P, R = contour_residues(exact, ev.poles, ev.dense_poles, ev._R_flat)
+        return ev._copy(
+            poles=P,
+            residues=R.reshape(P.size, len(outs), len(ins)),
+            exact=exact,
+            delta=(np.zeros(0, complex), np.zeros((0, nyu), complex)),
+            modal_error=err,
         )
 
     @classmethod
@@ -298,6 +335,13 @@ class ModalResponse:
         ny, nu = self.noutputs, self.ninputs
         out = np.empty((x.size, ny * nu), complex)
         out[:] = self.D.reshape(1, -1)
+        if self._exact is not None:
+            out += self._exact(x)
+            dp, dR = self._delta
+            if dp.size:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    out += (1.0 / (x[:, None] - dp[None, :])) @ dR
+            return out.reshape(x.size, ny, nu)
         if self.poles.size:
             with np.errstate(divide="ignore", invalid="ignore"):
                 inv = 1.0 / (x[:, None] - self.poles[None, :])
@@ -410,20 +454,16 @@ class ModalResponse:
         j, pn, Rn = self.moved_pair(index, pole)
         poles = self.poles.copy()
         residues = self.residues.copy()
+        p, R = complex(poles[index]), residues[index].copy()
         poles[index], poles[j] = pn, np.conj(pn)
         residues[index], residues[j] = Rn, np.conj(Rn)
-        return ModalResponse(
-            poles=poles,
-            residues=residues,
-            A11=self._A11,
-            B1=self._B1,
-            C1=self._C1,
-            D=self.D,
-            dt=self.dt,
-            input_labels=self.input_labels,
-            output_labels=self.output_labels,
-            pole_states=self._pole_states,
-        )
+        delta = None
+        if self._exact is not None:  # Schur evaluator: add the new pair, remove the old one
+            dp, dR = self._delta
+            add_p = np.array([pn, np.conj(pn), p, np.conj(p)])
+            add_R = np.stack([Rn, np.conj(Rn), -R, -np.conj(R)]).reshape(4, -1)
+            delta = (np.concatenate([dp, add_p]), np.concatenate([dR, add_R]))
+        return self._copy(poles=poles, residues=residues, delta=delta)
 
     def pole_from_mode(self, omega: float, zeta: float) -> complex:
         """Pole (upper half plane, ``s`` or ``z``) of a mode with natural frequency ``omega``
@@ -447,19 +487,44 @@ def _schur_eigenvalues(T: np.ndarray) -> np.ndarray:
     return out
 
 
+def _balance_system(
+    A: np.ndarray, B: np.ndarray, C: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonal similarity by powers of 2 (exact) balancing the system matrix
+    ``[[A, B], [C, 0]]``, not ``A`` alone (as SLICOT ``TB01ID``): ``A`` balanced alone can leave
+    ``B`` and ``C`` scaled by ``1e10`` against each other (``control.ss(tf)`` with slycot), and
+    then an ``eps ||A||`` backward error of the Schur form swamps the ``1e-10``-sized couplings
+    that carry the rigid-body response. ``B`` and ``C`` are first scaled by powers of 2 to the
+    size of ``A`` so that they steer, not dominate, the scaling; their factors are undone.
+    Returns ``A_bal, B_bal, C_bal, scale`` (``A_bal = S^-1 A S``, ``S = diag(scale)``)."""
+    n, nu, ny = A.shape[0], B.shape[1], C.shape[0]
+    na = max(float(np.linalg.norm(A, 1)), np.finfo(float).tiny)
+    fb = 2.0 ** np.round(np.log2(max(float(np.linalg.norm(B, 1)), na * 1e-300) / na))
+    fc = 2.0 ** np.round(np.log2(max(float(np.linalg.norm(C, np.inf)), na * 1e-300) / na))
+    S = np.zeros((n + nu + ny, n + nu + ny))
+    S[:n, :n] = A
+    S[:n, n : n + nu] = B / fb
+    S[n + nu :, :n] = C / fc
+    _, (sc, _) = sla.matrix_balance(S, permute=False, separate=True)
+    scale = sc[:n]
+    return A * (scale[None, :] / scale[:, None]), B / scale[:, None], C * scale[None, :], scale
+
+
 def _block_diagonalise(
-    A: np.ndarray, cond_max: float
-) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray]:
+    A: np.ndarray, cond_max: float, dt: float, tol_s: float
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray, np.ndarray]:
     """Real Schur form ``A = Z T Z^T`` reordered so that the ``k`` ill-conditioned eigenvalues
-    (condition number ``1/|y^H x|`` above ``cond_max``) lead, and the eigen-decomposition
-    ``T22 = V diag(lam) V^-1`` of the rest. Returns ``T, Z, k, lam, V``."""
+    (condition number ``1/|y^H x|`` above ``cond_max``) and the rigid ones (``|s| <= tol_s``,
+    ``s = log(z)/dt`` if discrete) lead, and the eigen-decomposition ``T22 = V diag(lam) V^-1``
+    of the rest. Returns ``T, Z, k, lam, V, kappa`` (``kappa``: condition numbers of ``lam``)."""
     n = A.shape[0]
     T, Z = sla.schur(A, output="real")
     w, vl, vr = sla.eig(T, left=True, right=True)
     kappa = 1.0 / np.maximum(np.abs(np.einsum("ij,ij->j", vl.conj(), vr)), 1e-300)
-    bad = np.flatnonzero(kappa > cond_max)
+    rigid = np.abs(s_image(w, dt)) <= tol_s
+    bad = np.flatnonzero((kappa > cond_max) | rigid)
     if not bad.size:
-        return T, Z, 0, w.astype(complex), vr.astype(complex)
+        return T, Z, 0, w.astype(complex), vr.astype(complex), kappa
     # Flag the Schur diagonal positions nearest to the ill-conditioned eigenvalues.
     diag = _schur_eigenvalues(T)
     select = np.zeros(n, np.int32)
@@ -468,14 +533,76 @@ def _block_diagonalise(
         j = min(avail, key=lambda i: abs(diag[i] - w[b]))
         avail.discard(j)
         select[j] = 1
+    # A 2x2 block is one pair: select both of its positions or neither.
+    i = 0
+    while i < n - 1:
+        if T[i + 1, i] != 0.0:
+            select[i] = select[i + 1] = max(select[i], select[i + 1])
+            i += 2
+        else:
+            i += 1
     T, Z, _, _, m, _, _, info = lapack.dtrsen(select, T, Z, job="N")
     if info != 0:
         raise RuntimeError(f"dtrsen could not reorder the Schur form (info {info})")
     k = int(m)
     if k == n:
-        return T, Z, k, np.zeros(0, complex), np.zeros((0, 0), complex)
-    lam, V = sla.eig(T[k:, k:])
-    return T, Z, k, lam.astype(complex), V.astype(complex)
+        e = np.zeros(0, complex)
+        return T, Z, k, e, np.zeros((0, 0), complex), np.zeros(0)
+    lam, vl2, V = sla.eig(T[k:, k:], left=True, right=True)
+    kap2 = 1.0 / np.maximum(np.abs(np.einsum("ij,ij->j", vl2.conj(), V)), 1e-300)
+    return T, Z, k, lam.astype(complex), V.astype(complex), kap2
+
+
+def _modal_form(
+    T: np.ndarray, Z: np.ndarray, k: int, V: np.ndarray, Bb: np.ndarray, Cb: np.ndarray
+) -> tuple[ComplexArray, ComplexArray, ComplexArray, ComplexArray, ComplexArray]:
+    """Decouple ``T = [[T11, T12], [0, T22]]`` (Sylvester, ``dtrsyl``) and diagonalise ``T22``:
+    returns the complex-triangular ``T11`` with its ``B1, C1``, the residues ``(m, ny, nu)`` of
+    ``T22``'s eigenvalues and ``[X V; V]`` (eigenvectors in Schur coordinates)."""
+    n = T.shape[0]
+    T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+    X = np.zeros((k, n - k))
+    if k and k < n:
+        X, sc, info = lapack.dtrsyl(T11, T22, -T12, isgn=-1)
+        if info < 0:
+            raise RuntimeError(f"dtrsyl failed (info {info})")
+        X = X / sc
+    Bz = Z.T @ Bb
+    Cz = Cb @ Z
+    # Y = [[I, X], [0, I]]:  B~ = Y^-1 Bz, C~ = Cz Y.
+    B1 = Bz[:k] - X @ Bz[k:]
+    B2 = Bz[k:]
+    C1 = Cz[:, :k]
+    C2 = Cz[:, :k] @ X + Cz[:, k:]
+    Bm = np.linalg.solve(V, B2) if n - k else np.zeros((0, Bb.shape[1]), complex)
+    Cm = C2 @ V
+    # The small defective block in complex upper-triangular form (back substitution).
+    if k:
+        T11c, Q11 = sla.schur(T11.astype(complex), output="complex")
+        B1c, C1c = Q11.conj().T @ B1, C1 @ Q11
+    else:
+        T11c = np.zeros((0, 0), complex)
+        B1c, C1c = B1.astype(complex), C1.astype(complex)
+    residues = np.einsum("im,mj->mij", Cm, Bm)
+    return T11c, B1c, C1c, residues, np.vstack([X @ V, V])
+
+
+def _pole_names(
+    labels: tuple[str, ...], scale: np.ndarray, Z: np.ndarray, XV: np.ndarray, m: int
+) -> tuple[tuple[str, ...], ...]:
+    """States of each diagonal pole's eigenvector, most dominant first (original coordinates;
+    a state and its ``_dot`` rate count as one coordinate)."""
+    if not labels:
+        return tuple((f"mode{i + 1}",) for i in range(m))
+    x_full = np.abs(scale[:, None] * (Z @ XV))
+    coords = [lab.removesuffix("_dot") for lab in labels]
+    names: list[tuple[str, ...]] = []
+    for i in range(m):
+        best: dict[str, float] = {}
+        for j in np.argsort(-x_full[:, i])[:8]:
+            best.setdefault(coords[j], float(x_full[j, i]))
+        names.append(tuple(best))
+    return tuple(names)
 
 
 def frequency_response(sys: ct.StateSpace, omega: FloatArray) -> ComplexArray:

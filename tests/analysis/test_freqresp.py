@@ -7,6 +7,7 @@ import functools
 import control as ct
 import numpy as np
 import pytest
+import scipy.signal
 
 from acs.analysis.freqresp import ATTITUDES, TORQUES, ModalResponse, select_channels
 from acs.errors import AcsInputError
@@ -46,7 +47,11 @@ def test_defective_rigid_body_block_goes_dense():
     """Double integrators (Jordan blocks at 0) plus two modes: exact, with a dense block."""
     s = ct.tf("s")
     g = 1 / s**2 + 0.3 / (s**2 + 0.02 * s + 4.0) + 0.1 / (s**2 + 0.1 * s + 100.0)
-    sys = ct.ss(ct.append(ct.ss(g), ct.ss(g * 2)))
+    # scipy's companion form: the double pole at 0 exact (control.ss would use slycot if
+    # installed, whose realisation splits it; tests/analysis/test_realisation.py covers that)
+    num, den = np.asarray(g.num[0][0]), np.asarray(g.den[0][0])
+    one = ct.ss(*scipy.signal.tf2ss(num, den))
+    sys = ct.append(one, ct.ss(*scipy.signal.tf2ss(2 * num, den)))
     ev = ModalResponse.from_statespace(sys)
     assert ev.dense_poles.size == 4  # the two double poles at 0
     w = np.logspace(-2, 3, 400)
