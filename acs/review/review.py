@@ -278,10 +278,11 @@ def review_design(
     *,
     settings: ReviewSettings | None = None,
     progress: Progress | None = None,
+    designed: ControllerDesign | None = None,
 ) -> DesignReview:
     """Review ``spec`` on ``sc`` (module docstring). ``scenarios`` are the design's
     verification scenarios, already read; ``progress(stage, fraction)`` is called as the
-    stages complete."""
+    stages complete; ``designed``: ``design(spec, sc)`` already computed (not redone)."""
     s = settings or ReviewSettings()
     say = progress or (lambda stage, fraction: None)
     timings: dict[str, float] = {}
@@ -292,7 +293,7 @@ def review_design(
         say(stage, fraction)
 
     say("design", 0.0)
-    d = design(spec, sc)
+    d = designed if designed is not None else design(spec, sc)
     spec.remember_design(sc, d)  # the flights' controllers reuse this design
     mark("design", 0.1)
     plant = d.loop_plant()
