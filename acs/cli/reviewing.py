@@ -37,6 +37,10 @@ class DesignCheck:
 
 
 def load_spec(path: Path, *, need_requirements: bool) -> DesignSpec:
+    """Load a design file for ``acs report``/``acs check``/the pytest plugin. The file is
+    validated by :func:`acs.io.design_file.load_design` (the one validator, also used by
+    ``acs design`` and ``acs verify``); ``need_requirements`` only adds what these commands
+    need besides a valid file: at least one requirement to evaluate."""
     from acs.io.design_file import load_design
 
     spec = load_design(Path(path))
