@@ -63,6 +63,9 @@ DEFAULT_TOLERANCES: dict[str, Tolerance] = {
     "attenuation_db": Tolerance(abs=1.0),
     "flexible_attenuation_db": Tolerance(abs=1.0),
     "settling_time_s": Tolerance(abs=1.0, rel=0.05),
+    "tracking_settling_time_s": Tolerance(abs=1.0, rel=0.05),
+    "rise_time_s": Tolerance(abs=1.0, rel=0.05),
+    "peak_time_s": Tolerance(abs=1.0, rel=0.05),
     "overshoot_percent": Tolerance(abs=0.5),
     "pointing_error_deg": Tolerance(rel=0.05),
     "torque_peak_Nm": Tolerance(rel=0.05),
@@ -81,6 +84,8 @@ CAPS = {
     "flexible_attenuation_db": 60.0,
     "delay_margin_s": 100.0,
     "settling_time_s": 1e6,
+    "tracking_settling_time_s": 1e6,
+    "rise_time_s": 1e6,
 }
 
 
