@@ -391,15 +391,13 @@ def scenario_value(r: Requirement, res: SimulationResult) -> float:
         return _or_inf(v)
     if q is Quantity.OVERSHOOT_PERCENT:
         return 100.0 * (m.overshoot or 0.0)
-    if q is Quantity.RISE_TIME_S:
-        return _or_inf(m.rise_time)
-    if q is Quantity.PEAK_TIME_S:
-        if m.peak_time is None:
+    if q in (Quantity.RISE_TIME_S, Quantity.PEAK_TIME_S):
+        if m.manoeuvre_axis is None:
             raise AcsInputError(
                 f"requirement {r.id!r}: {q.key} needs a manoeuvre (slew or an "
                 f"initial error) in scenario {r.scenario!r}"
             )
-        return m.peak_time
+        return _or_inf(m.rise_time if q is Quantity.RISE_TIME_S else m.peak_time)
     if q is Quantity.TORQUE_PEAK_NM:
         return max(m.torque_peak)
     if q is Quantity.TORQUE_RMS_NM:

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from acs.design.spec import Quantity, Requirement
+from acs.errors import AcsInputError
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario, parse_scenario
@@ -225,3 +226,25 @@ def test_seed_pd_notch_slew_settling_is_nonzero_and_the_brute_force() -> None:
         params=dict(r.params),
     )  # fmt: skip
     assert scenario_value(rt, res) == brute_settling(res.t, angle_to(q_ref, q), band, 95.0)
+
+
+def test_step_quantities_need_a_manoeuvre() -> None:
+    """A hold without an initial error has no manoeuvre: rise and peak time requirements are
+    refused with the requirement named; settling is not evaluated without a band."""
+    J = 300.0 * np.eye(3)
+    sc = Spacecraft(name="rigid", bus=Bus(mass=100.0, J=J), appendages=())
+    doc = {"schema_version": 1, "name": "s", "duration_s": 5.0, "reference": {"kind": "hold"},
+           "actuators": {"torque": "ideal"}}  # fmt: skip
+    res = simulate_closed_loop(
+        sc,
+        parse_scenario(doc, where="s (test)"),
+        pd_controller(J, bandwidth_hz=0.05, damping=0.7, dt=0.1),
+    )
+    m = res.metrics
+    assert m.manoeuvre_axis is None and m.settle_band is None
+    assert (m.settling_time, m.overshoot, m.rise_time, m.peak_time) == (None,) * 4
+    for q in (Quantity.RISE_TIME_S, Quantity.PEAK_TIME_S):
+        with pytest.raises(AcsInputError, match=f"requirement 'r': {q.key} needs a manoeuvre"):
+            scenario_value(requirement(q), res)
+    assert math.isinf(scenario_value(requirement(Quantity.SETTLING_TIME_S), res))
+    assert scenario_value(requirement(Quantity.SETTLING_TIME_S, band_deg=0.01), res) == 0.0
