@@ -380,7 +380,7 @@ def io_disk_margin(
     method = "exact" if n <= 3 else "mu upper bound"
     res = _result(name, channels, True, skew, alpha, w_best, method, omega, curve)
     if n > 3 and best > 0.0:
-        lb, _ = mu_lower_bound(m_of(np.array([w_best]))[0])
+        lb, _ = mu_lower_bound(m_of(np.array([w_best]))[0], starts=1)
         res = replace(res, alpha_max=1.0 / lb if lb > 0.0 else float("inf"))
     return res
 
