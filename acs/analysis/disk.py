@@ -373,29 +373,32 @@ def io_disk_margin(
     if not omega.size:
         raise AcsInputError(f"{name}: no frequency with a finite plant and controller response")
     n = M.shape[1]
-    best, w_best, curve_inv, _ = _mu_scan(m_of, omega, M)
+    best, w_best, curve_inv, xb = _mu_scan(m_of, omega, M)
     with np.errstate(divide="ignore"):
         curve = 1.0 / curve_inv
     alpha = 1.0 / best if best > 0.0 else float("inf")
     method = "exact" if n <= 3 else "mu upper bound"
     res = _result(name, channels, True, skew, alpha, w_best, method, omega, curve)
     if n > 3 and best > 0.0:
-        lb, _ = mu_lower_bound(m_of(np.array([w_best]))[0], starts=1)
+        Mw = m_of(np.array([w_best]))[0]
+        lb, _ = mu_lower_bound(Mw, mu_upper_bound(Mw, xb)[1], starts=1)
         res = replace(res, alpha_max=1.0 / lb if lb > 0.0 else float("inf"))
     return res
 
 
 def mu_lower_bound(
-    M: ComplexArray, *, starts: int = 4, seed: int = 0
+    M: ComplexArray, x: FloatArray | None = None, *, starts: int = 4, seed: int = 0
 ) -> tuple[float, ComplexArray]:
     """``max rho(M Q)`` over diagonal unitary ``Q`` (local search): a lower bound on ``mu``
     for complex scalar blocks (equal to ``mu`` at the global maximum, Doyle 1982).
 
     Returns the bound and ``diag(Q)``: with ``lambda`` the eigenvalue of ``M Q`` of largest
     modulus, ``Delta = Q / lambda`` (every ``|delta_i| = 1 / bound``) makes ``I - M Delta``
-    singular. Started from the phases of the top singular vectors of ``M``
-    (``Q = diag(v_i / u_i)`` aligns them) and from ``starts`` seeded random phases;
-    Nelder-Mead on ``n - 1`` phases.
+    singular. Started from the phases of the top singular vectors ``u, v`` of ``D M D^-1``
+    (``D = diag(exp(x), 1)``, the optimal scaling of :func:`mu_upper_bound` if given, else
+    ``I``): ``Q = diag(v_i / u_i)`` aligns them, so at the optimal ``D`` (where
+    ``|u_i| = |v_i|``) ``rho(M Q)`` already equals the upper bound unless ``sigma_max`` is
+    repeated; then from ``starts`` seeded random phases; Nelder-Mead on ``n - 1`` phases.
     """
     M = np.asarray(M, complex)
     n = M.shape[0]
@@ -408,7 +411,8 @@ def mu_lower_bound(
     def rho(th: FloatArray) -> float:
         return float(np.max(np.abs(np.linalg.eigvals(M * q_of(th)[None, :]))))
 
-    U, _, Vh = np.linalg.svd(M)
+    d = np.exp(np.append(np.clip(x, -50.0, 50.0), 0.0)) if x is not None else np.ones(n)
+    U, _, Vh = np.linalg.svd((d[:, None] * M) / d[None, :])
     ph = np.angle(Vh[0].conj()) - np.angle(U[:, 0])
     x0s = [ph[1:] - ph[0]]
     rng = np.random.default_rng(seed)
