@@ -317,8 +317,15 @@ class ModalResponse:
 
     @property
     def all_poles(self) -> ComplexArray:
-        """Every pole, diagonal and dense (``s`` or ``z`` plane)."""
-        return np.concatenate([self.dense_poles, self.poles])
+        """Every pole, diagonal and dense (``s`` or ``z`` plane). Rigid poles (``|s| <=
+        rigid_tol``) are reported at exactly ``s = 0`` (``z = 1``): a realisation that split
+        them (``+-j 1e-8`` rad/s) would otherwise announce a feature there (a frequency grid
+        reaching down to it, a phase crossing of the huge rigid-body gain) that a realisation
+        with exact double integrators does not have. The response itself is not changed."""
+        dense = self.dense_poles
+        rigid = np.abs(s_image(dense, self.dt)) <= self.rigid_tol
+        dense[rigid] = 1.0 if self.dt else 0.0
+        return np.concatenate([dense, self.poles])
 
     def variable(self, omega: FloatArray) -> ComplexArray:
         """``s = j omega`` (continuous) or ``z = exp(j omega dt)`` (discrete)."""
@@ -330,8 +337,18 @@ class ModalResponse:
         return self(self.variable(np.atleast_1d(np.asarray(omega, dtype=float))))
 
     def __call__(self, x: ComplexArray | complex) -> ComplexArray:
-        """``G(x)`` at the complex points ``x`` (``s`` or ``z``): shape ``(len(x), ny, nu)``."""
-        x = np.atleast_1d(np.asarray(x, dtype=complex))
+        """``G(x)`` at the complex points ``x`` (``s`` or ``z``): shape ``(len(x), ny, nu)``.
+
+        ``inf`` within ``rigid_tol`` of the rigid poles (``s = 0``, ``z = 1``), as for exact
+        double integrators, whichever realisation split them (see :attr:`all_poles`)."""
+        out = self._evaluate(np.atleast_1d(np.asarray(x, dtype=complex)))
+        if self.rigid_tol and self._A11.size:
+            at0 = np.abs(s_image(np.atleast_1d(np.asarray(x, complex)), self.dt)) <= self.rigid_tol
+            if np.any(at0) and np.any(np.abs(s_image(self.dense_poles, self.dt)) <= self.rigid_tol):
+                out[at0] = np.inf
+        return out
+
+    def _evaluate(self, x: ComplexArray) -> ComplexArray:
         ny, nu = self.noutputs, self.ninputs
         out = np.empty((x.size, ny * nu), complex)
         out[:] = self.D.reshape(1, -1)
