@@ -31,10 +31,10 @@ from scipy.optimize import minimize_scalar
 
 from acs.analysis.freqresp import FloatArray, PlantMode
 from acs.analysis.grid import GridSpec, mode_cluster
-from acs.analysis.sampling import folded_frequency
 from acs.analysis.loop import FeedbackLoop, LoopPoint, loop_at_a_time
 from acs.analysis.margins import gain_crossings
 from acs.analysis.results import Result
+from acs.analysis.sampling import folded_frequency
 from acs.errors import AcsInputError
 
 
@@ -99,6 +99,8 @@ class ModeCase(Result):
     peak_omega : rad/s.  peak_db : ``20 log10 max |l|`` in the window.
     phase_deg : ``arg l`` at the peak.
     phase_margin_deg : smallest ``|PM|`` of the window's 0 dB crossings (None if none).
+    natural_omega : rad/s — the case's natural frequency of the mode (physical; the
+        ``log(z)/dt`` image for a discrete plant); ``peak_omega`` is where it shows.
     """
 
     freq_scale: float
@@ -108,6 +110,7 @@ class ModeCase(Result):
     peak_db: float
     phase_deg: float
     phase_margin_deg: float | None
+    natural_omega: float = float("nan")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,6 +163,25 @@ def _window(loop: FeedbackLoop, s: complex, window: float) -> FloatArray:
     return w[np.concatenate([[True], np.diff(w) > 1e-12 * w[1:]])]
 
 
+def _all_moved(
+    loop: FeedbackLoop,
+    mode: PlantMode,
+    pole: complex,
+    others: tuple[PlantMode, ...],
+    k: float,
+    zeta: float,
+) -> dict[int, complex]:
+    """Poles of the case: ``mode`` at ``pole``, and every other physical mode moved by the
+    same frequency factor and damping factor (a model's frequency error is common to its
+    modes: they keep their order and spacing, as in a relinearised plant)."""
+    c = zeta / mode.zeta if mode.zeta > 0 else 1.0
+    out = {mode.index: complex(pole)}
+    for m in others:
+        if m.index != mode.index:
+            out[m.index] = _moved_pole(loop, m, k, m.zeta * c)
+    return out
+
+
 def _case(
     loop: FeedbackLoop,
     at: LoopPoint,
@@ -168,14 +190,20 @@ def _case(
     window: float,
     freq_scale: float,
     zeta: float,
+    others: tuple[PlantMode, ...] = (),
 ) -> ModeCase:
     """One uncertainty case: the mode (index into the loop's physical or sampled plant)
     moved to ``pole`` (``None``: nominal; s plane when physical, else the plant's own plane),
-    its worst channel's peak and local phase margins."""
+    the ``others`` (physical) moved by the same factors, and the mode's worst channel's peak
+    and local phase margins."""
     if mode.physical:
         s_phys = loop.Pc.poles[mode.index] if pole is None else pole  # type: ignore[union-attr]
         s = _folded(loop, complex(s_phys))
-        plant = None if pole is None else loop.moved_mode(mode.index, pole)
+        plant = (
+            None
+            if pole is None
+            else loop.moved_modes(_all_moved(loop, mode, pole, others, freq_scale, zeta))
+        )
     else:
         p = loop.P.poles[mode.index] if pole is None else pole
         s = p if not loop.dt else np.log(p) / loop.dt
@@ -239,9 +267,26 @@ def _resonance_peak(w: np.ndarray, mag: np.ndarray, s: complex) -> tuple[float, 
     return float(w[i]), float(mag[i])
 
 
-def _moved_pole(loop: FeedbackLoop, mode: PlantMode, omega: float, zeta: float) -> complex:
-    """The mode's pole at natural frequency ``omega`` and damping ``zeta``: in the s plane for
-    a physical mode, in the plant's own plane (``z`` when discrete) otherwise."""
+def dispersed_mode(mode: PlantMode, freq_scale: float, zeta: float) -> tuple[float, float]:
+    """Natural frequency (rad/s) and damping ratio of ``mode`` when the frequencies its
+    dispersion scales are multiplied by ``freq_scale`` and its damping ratio moved to
+    ``zeta`` (nominal damping times the damping factor ``zeta / mode.zeta``). With shares
+    ``e_K``, ``e_D`` (:class:`acs.analysis.freqresp.PlantMode`), to first order in the mode
+    shape (Rayleigh quotient): ``omega'^2 = omega^2 (1 + (k^2 - 1) e_K)`` and
+    ``2 zeta' omega' = 2 zeta omega (1 + (k c - 1) e_D)``, ``c`` the damping factor; with
+    shares 1 simply ``(k omega, zeta)``."""
+    k, e_k, e_d = float(freq_scale), mode.stiffness_share, mode.damping_share
+    w = mode.omega * np.sqrt(1.0 + (k * k - 1.0) * e_k)
+    if mode.zeta <= 0.0:
+        return float(w), float(zeta)
+    c = zeta / mode.zeta
+    return float(w), float(mode.zeta * mode.omega * (1.0 + (k * c - 1.0) * e_d) / w)
+
+
+def _moved_pole(loop: FeedbackLoop, mode: PlantMode, freq_scale: float, zeta: float) -> complex:
+    """The mode's pole under dispersion (:func:`dispersed_mode`): in the s plane for a
+    physical mode, in the plant's own plane (``z`` when discrete) otherwise."""
+    omega, zeta = dispersed_mode(mode, freq_scale, zeta)
     if mode.physical:
         return complex(-zeta * omega, omega * np.sqrt(1.0 - zeta * zeta))
     return loop.P.pole_from_mode(omega, zeta)
@@ -253,8 +298,11 @@ def mode_stabilisation(
     *,
     at: LoopPoint = LoopPoint.INPUT,
     uncertainty: ModeUncertainty | None = None,
+    others: tuple[PlantMode, ...] = (),
 ) -> ModeStabilisation:
-    """Assess one plant mode of ``loop`` over ``uncertainty`` (see the module docstring)."""
+    """Assess one plant mode of ``loop`` over ``uncertainty`` (see the module docstring);
+    ``others``: the physical modes that move with it (every case scales them by the same
+    frequency and damping factors)."""
     unc = uncertainty or ModeUncertainty()
     zlo, zhi = unc.damping(mode.zeta)
     u = unc.freq_uncertainty
@@ -262,10 +310,13 @@ def mode_stabilisation(
     zetas = np.linspace(zlo, zhi, unc.n_zeta) if unc.n_zeta > 1 else np.array([mode.zeta])
 
     def case(k: float, z: float) -> ModeCase:
-        pole = _moved_pole(loop, mode, mode.omega * k, z)
-        return _case(loop, at, mode, pole, unc.window, k, z)
+        pole = _moved_pole(loop, mode, k, z)
+        c = _case(loop, at, mode, pole, unc.window, k, z, others)
+        return replace(c, natural_omega=dispersed_mode(mode, k, z)[0])
 
-    nominal = _case(loop, at, mode, None, unc.window, 1.0, mode.zeta)
+    nominal = replace(
+        _case(loop, at, mode, None, unc.window, 1.0, mode.zeta), natural_omega=mode.omega
+    )
     cases = [nominal] + [case(float(k), float(z)) for k in scales for z in zetas]
     worst_peak = max(cases, key=lambda c: c.peak_db)
     if unc.n_freq > 1 and u > 0.0:
@@ -327,7 +378,10 @@ def flexible_modes(
 ) -> tuple[ModeStabilisation, ...]:
     """:func:`mode_stabilisation` of every lightly damped plant mode (or of ``modes``)."""
     ms = modes if modes is not None else loop.modes(zeta_max=zeta_max)
-    return tuple(mode_stabilisation(loop, m, at=at, uncertainty=uncertainty) for m in ms)
+    together = tuple(m for m in ms if m.physical)
+    return tuple(
+        mode_stabilisation(loop, m, at=at, uncertainty=uncertainty, others=together) for m in ms
+    )
 
 
 __all__ = [
@@ -335,6 +389,7 @@ __all__ = [
     "ModeStabilisation",
     "ModeUncertainty",
     "Stabilisation",
+    "dispersed_mode",
     "flexible_modes",
     "mode_stabilisation",
 ]

@@ -65,7 +65,7 @@ TORQUES = ("T_x", "T_y", "T_z")
 ATTITUDES = ("theta_x", "theta_y", "theta_z")
 
 #: Default ``check_tol`` of :meth:`ModalResponse.from_statespace` (see the class docstring).
-CHECK_TOL = 1e-11
+CHECK_TOL = 1e-9
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -78,16 +78,34 @@ class PlantMode:
     name : str — dominant state of its eigenvector (``_dot`` stripped), or ``mode<k>``.
     omega : rad/s — natural frequency ``|s|`` (continuous-time equivalent for discrete systems).
     zeta : damping ratio ``-Re(s) / |s|``.
+    folded_omega : rad/s — damped frequency at which the mode shows in a sampled loop (folded
+        into ``[0, pi/dt]``; the damped frequency itself in a continuous loop; ``nan`` when
+        not known).
+    aliased : the mode's damped frequency is above the sampled loop's Nyquist frequency.
+    physical : ``omega``/``zeta`` are the continuous-time (physical) values; ``False`` for
+        the ``log(z)/dt`` image of a discrete pole, which folds modes above Nyquist.
+    stiffness_share, damping_share : the shares ``e_K``, ``e_D`` of the mode's stiffness and
+        damping that a frequency dispersion scales (1: all of it; the cantilever shares of
+        :meth:`acs.design.plant.DesignPlant.dispersion_shares` for an acs design plant).
     """
 
     index: int
     name: str
     omega: float
     zeta: float
+    folded_omega: float = float("nan")
+    aliased: bool = False
+    physical: bool = True
+    stiffness_share: float = 1.0
+    damping_share: float = 1.0
 
     @property
     def freq_hz(self) -> float:
         return self.omega / (2.0 * np.pi)
+
+    @property
+    def folded_hz(self) -> float:
+        return self.folded_omega / (2.0 * np.pi)
 
 
 def select_channels(
@@ -135,14 +153,36 @@ class ModalResponse:
     Build with :meth:`from_statespace` or :meth:`from_linear_model`; evaluate with
     :meth:`frequency_response` (``omega`` in rad/s) or :meth:`__call__` (``x = s`` or ``z``).
 
+    Accuracy, whatever the realisation. The system ``[[A, B], [C, 0]]`` is balanced (not ``A``
+    alone). Rigid poles, ``|s| <= rigid_tol = 10 sqrt(eps) ||A_bal||_1`` (``s = log(z)/dt``,
+    the tolerance over ``dt`` when discrete; :mod:`acs.analysis.freqresp_exact`), go to the
+    dense block, are reported at exactly ``s = 0`` by :attr:`all_poles`, and are never modes.
+    The modal sum is then checked against an accurate evaluator (LU solves of the balanced
+    matrices up to 120 states, Schur-form back substitution above) at 16 to 44 points; if the
+    normwise difference exceeds ``check_tol`` (1e-9; the 50-mode benchmark plant's modal
+    sum is 1.3e-11 off, docs/analysis.md) the accurate evaluator is used instead
+    (:attr:`evaluator`, :attr:`modal_error`), ``O(n^3)`` or ``O(n^2)`` per point, and the poles
+    and residues behind :meth:`pair_response`, :meth:`with_pole` and :meth:`moved_pair` are
+    refined by contour integration of it. Measured against mpmath on the same float matrices
+    (``tests/analysis/test_realisation.py``): within 1e-12 normwise for modal, companion
+    (``scipy.signal.tf2ss``) and ``control.ss(tf)`` (slycot) realisations of a rigid body plus a
+    lightly damped mode, where the slycot one was off by 1.8e-5 before; no worse than 4x a dense
+    LU solve plus 1e-11 under an ill-conditioned similarity, whose float matrices are
+    themselves determined only that well. Physical-coordinate plants keep the fast path (seed
+    satellite: modal sum within 1.5e-12 of the accurate evaluator at the check points).
+
     Attributes
     ----------
     poles : (m,) complex — the diagonalised poles (``s`` or ``z`` plane).
     residues : (m, ny, nu) complex — ``R_k`` of each pole.
-    dense_poles : (k,) complex — eigenvalues of the defective block kept dense.
+    dense_poles : (k,) complex — eigenvalues of the defective block kept dense (as computed;
+        :attr:`all_poles` puts the rigid ones at exactly 0).
     D : (ny, nu) feedthrough.
     dt : sample period (s) or 0 for continuous time.
     input_labels, output_labels : signal names.
+    rigid_tol : rad/s — poles with ``|s|`` up to this are rigid (continuous-time image).
+    modal_error : normwise difference of the modal sum to the accurate evaluator at the
+        check points.
     """
 
     def __init__(

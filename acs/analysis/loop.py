@@ -29,7 +29,7 @@ closed is ``l_i = L_ii - L_ir (I + L_rr)^-1 L_ri`` (``r``: the other channels).
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import control as ct
@@ -128,6 +128,9 @@ class FeedbackLoop:
     delay : pure delay at the plant input, s (>= 0; any length when a continuous plant is
         sampled here, a whole number of periods for a discrete plant).
     sensor_delays : latency of each named sensor, s (same rules; unnamed sensors: none).
+    mode_shares : ``(omega rad/s, e_K, e_D)`` of physical modes whose frequency dispersion
+        moves only a share of their stiffness/damping (see :class:`PlantMode`); a mode takes
+        the shares listed at its natural frequency (to 1e-6 relative), else ``(1, 1)``.
     pade_order : order of the Pade approximant used for closed-loop poles (continuous delay).
     name : label of the loop in results.
     """
@@ -142,6 +145,7 @@ class FeedbackLoop:
         feedback: Feedback = Feedback.NEGATIVE,
         delay: float = 0.0,
         sensor_delays: Mapping[str, float] | None = None,
+        mode_shares: Sequence[tuple[float, float, float]] = (),
         pade_order: int = 8,
         name: str = "loop",
     ) -> None:
@@ -198,6 +202,7 @@ class FeedbackLoop:
             )
         self.dt = dt_k or dt_p
         self.sensor_delays = tuple(float(lat.get(n, 0.0)) for n in sensors)
+        self.mode_shares = tuple((float(w), float(a), float(b)) for w, a, b in mode_shares)
         self.delay = delay
         if dt_p:
             for what, d in (("delay", delay), *(("sensor delay", x) for x in self.sensor_delays)):
@@ -263,6 +268,10 @@ class FeedbackLoop:
             return tuple(replace(m, physical=False) for m in self.P.modes(zeta_max=zeta_max))
         out = []
         for m in self.Pc.modes(zeta_max=zeta_max):
+            near = [x for x in self.mode_shares if abs(x[0] - m.omega) <= 1e-2 * m.omega]
+            if near:  # the undamped coupled frequency: within the damping's shift of |s|
+                _, e_k, e_d = min(near, key=lambda x: abs(x[0] - m.omega))
+                m = replace(m, stiffness_share=e_k, damping_share=e_d)
             wd = m.omega * np.sqrt(max(0.0, 1.0 - m.zeta * m.zeta))
             if not self.dt:
                 out.append(replace(m, folded_omega=wd))
@@ -334,7 +343,11 @@ class FeedbackLoop:
         (mode shape kept; see :meth:`mode_image`)."""
         if self.Pc is None:
             return self.P.with_pole(index, pole)
-        return _MovedMode(self, index, complex(pole))
+        return _MovedMode(self, {index: complex(pole)})
+
+    def moved_modes(self, poles: Mapping[int, complex]) -> PlantEvaluator:
+        """The plant :attr:`P` with several physical modes moved at once (index -> pole)."""
+        return _MovedMode(self, {int(i): complex(p) for i, p in poles.items()})
 
     def loop_response(
         self, omega: FloatArray, at: LoopPoint, *, plant: ModalResponse | None = None
@@ -450,14 +463,30 @@ class PlantEvaluator:
 class _MovedMode(PlantEvaluator):
     """:attr:`FeedbackLoop.P` with one physical mode moved (:meth:`FeedbackLoop.moved_mode`)."""
 
-    def __init__(self, loop: FeedbackLoop, index: int, pole: complex) -> None:
-        self._loop, self._index, self._pole = loop, index, pole
+    def __init__(self, loop: FeedbackLoop, poles: dict[int, complex]) -> None:
+        self._loop, self._poles = loop, poles
 
     def frequency_response(self, omega: FloatArray) -> ComplexArray:
         w = np.atleast_1d(np.asarray(omega, float))
         lp = self._loop
-        delta = lp.mode_image(self._index, w, pole=self._pole) - lp.mode_image(self._index, w)
-        return lp.P.frequency_response(w) + delta / lp.delay_factor(w)
+        out = lp.P.frequency_response(w)
+        if not self._poles:
+            return out
+        Pc = lp.Pc
+        assert Pc is not None
+        lams, Rs = [], []
+        for i, pole in self._poles.items():  # moved pair minus nominal pair
+            _, pn, Rn = Pc.moved_pair(i, pole)
+            p, R = Pc.poles[i], Pc.residues[i]
+            lams += [pn, np.conj(pn), p, np.conj(p)]
+            Rs += [Rn, np.conj(Rn), -R, -np.conj(R)]
+        lam, res = np.array(lams), np.array(Rs)
+        if lp.dt:
+            z = np.exp(1j * w * lp.dt)
+            return out + pole_image(lam, res, z, lp.dt, lp.total_delays)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            delta = np.einsum("wk,kij->wij", 1.0 / (1j * w[:, None] - lam[None]), res)
+        return out + delta
 
 
 def loop_at_a_time(L: ComplexArray, channel: int) -> ComplexArray:

@@ -212,23 +212,70 @@ def sample_with_delays(
 
 
 def pole_image(
-    lam: complex, R: ComplexArray, z: ComplexArray, dt: float, total_delays: FloatArray
+    lam: complex | ComplexArray,
+    R: ComplexArray,
+    z: ComplexArray,
+    dt: float,
+    total_delays: FloatArray,
 ) -> ComplexArray:
     """Sampled image of the continuous term ``R / (s - lam)`` (``R``: ``(ny, nu)``) at the
     points ``z`` with the total delay of each output row (module docstring); shape
-    ``(len(z), ny, nu)``. ``lam`` must be nonzero."""
+    ``(len(z), ny, nu)``. ``lam`` must be nonzero. Several terms at once: ``lam`` of shape
+    ``(k,)`` and ``R`` of shape ``(k, ny, nu)`` give the sum of their images."""
     z = np.atleast_1d(np.asarray(z, dtype=complex))
-    out = np.empty((z.size,) + R.shape, complex)
+    lam = np.atleast_1d(np.asarray(lam, dtype=complex))
+    R = np.asarray(R, dtype=complex).reshape(lam.size, *np.shape(R)[-2:])
+    out = np.empty((z.size,) + R.shape[1:], complex)
     e_t = np.exp(lam * dt)
-    for i, d in enumerate(np.asarray(total_delays, dtype=float)):
+    delays = np.asarray(total_delays, dtype=float)
+    for d in np.unique(delays):
+        rows = np.flatnonzero(delays == d)
         M, phi = split_delay(float(d), dt)
         e_f = np.exp(lam * (1.0 - phi) * dt)
-        a = e_f - 1.0
-        b = e_f * (e_t - 1.0)
+        a = (e_f - 1.0) / lam
+        b = e_f * (e_t - 1.0) / lam
         with np.errstate(divide="ignore", invalid="ignore"):
-            f = z ** (-(M + 1)) * (a + b / (z - e_t)) / lam
-        out[:, i, :] = f[:, None] * R[i][None, :]
+            f = (z ** (-(M + 1)))[:, None] * (a[None] + b[None] / (z[:, None] - e_t[None]))
+        out[:, rows, :] = np.einsum("wk,kru->wru", f, R[:, rows, :])
     return out
 
 
-__all__ = ["folded_frequency", "pole_image", "sample_with_delays", "split_delay"]
+__all__ = [
+    "folded_frequency",
+    "pole_image",
+    "sample_with_delays",
+    "split_delay",
+    "unfold_poles",
+]
+
+
+def unfold_poles(
+    z: ComplexArray, dt: float, physical: ComplexArray, *, radius: float = 0.05
+) -> tuple[ComplexArray, np.ndarray]:
+    """Closed-loop poles ``z`` of a sampled loop as physical s-plane poles where they belong to
+    a plant mode: a pole within ``radius`` of the sampled image ``e^{lam dt}`` of a physical
+    pole ``lam`` (or of its conjugate) takes the branch of ``log(z)/dt`` nearest to ``lam``
+    (``+ j 2 pi n / dt``), so that a mode above Nyquist keeps its physical frequency; other
+    poles get the principal branch. Returns ``(s, index)``, ``index`` into ``physical`` of the
+    matched pole (``-1``: none). Without the physical poles an aliased mode cannot be told
+    from a slow one: ``log(z)/dt`` alone folds it."""
+    z = np.atleast_1d(np.asarray(z, dtype=complex))
+    lam = np.asarray(physical, dtype=complex)
+    lam = lam[lam.imag > 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.log(z) / dt
+    idx = np.full(z.size, -1)
+    if not lam.size:
+        return s, idx
+    img = np.exp(lam * dt)
+    all_lam = np.asarray(physical, dtype=complex)
+    for i, zi in enumerate(z):
+        d = np.minimum(np.abs(zi - img), np.abs(zi - np.conj(img)))
+        j = int(np.argmin(d))
+        if d[j] >= radius:
+            continue
+        target = lam[j] if abs(zi - img[j]) <= abs(zi - np.conj(img[j])) else np.conj(lam[j])
+        n = np.round((target.imag - s[i].imag) * dt / (2 * np.pi))
+        s[i] = s[i] + 2j * np.pi * n / dt
+        idx[i] = int(np.flatnonzero(all_lam == lam[j])[0])
+    return s, idx

@@ -146,25 +146,76 @@ class ControllerDesign:
         linear model, for spillover). Same sampling, delay and hinge drives; the controller
         is not redesigned."""
         spec = self.spec
-        angles = dict(spec.plant.hinge_angles)
-        angles.update(hinge_angles or {})
-        lin, _ = linear_model(
-            sc,
-            reference=spec.plant.reference,
-            hinge_angles=angles,
-            truncation=None if full else spec.plant.truncation,
-            static_correction=False if full else spec.plant.static_correction,
-            name=spec.name,
-        )
-        plant = design_plant(lin, hinge_drives=hinge_drives(spec.actuators))
+        plant = _plant_at(spec, sc, hinge_angles=hinge_angles, full=full)
         sampled = sample(plant, dt=spec.sampling.dt, delay=spec.sampling.delay)
         return _loop_plant(plant, sampled, name=f"{spec.name}_plant")
+
+    def continuous_loop_plant(self, plant: DesignPlant | None = None) -> ct.StateSpace:
+        """The truncated continuous plant the loop analysis samples itself (with
+        :meth:`loop_delays`, exactly, so that its physical modes stay known): inputs ``T_x,
+        T_y, T_z``, outputs every state and pointing output of the design plant."""
+        p = plant or self.plant
+        sys = p.sys
+        return ct.ss(
+            sys.A,
+            p.input_matrix(TORQUE),
+            sys.C,
+            np.asarray(sys.D, dtype=float)[:, 0:3],
+            inputs=list(TORQUE),
+            outputs=list(sys.output_labels),
+            states=list(sys.state_labels),
+            name=f"{self.spec.name}_plant",
+        )
+
+    def continuous_loop_plant_at(
+        self,
+        sc: Spacecraft,
+        *,
+        hinge_angles: dict[str, float] | None = None,
+        full: bool = False,
+    ) -> ct.StateSpace:
+        """:meth:`continuous_loop_plant` rebuilt as :meth:`loop_plant_at` rebuilds."""
+        return self.continuous_loop_plant(
+            _plant_at(self.spec, sc, hinge_angles=hinge_angles, full=full)
+        )
+
+    def loop_delays(self) -> tuple[float, dict[str, float]]:
+        """``(actuation delay s, {sensor: latency s})`` the design flies with: the
+        computational delay, and the star tracker's latency on the attitude signals
+        ``theta_*`` (:class:`acs.verify.sensors.StarTracker`, as :mod:`acs.verify` flies it)."""
+        sensors = self.spec.sensors
+        st = None if sensors is None else sensors.star_tracker
+        lat = 0.0 if st is None else float(st.latency)
+        measured = set(self.feedback_compensator.input_labels)
+        theta = {n: lat for n in ("theta_x", "theta_y", "theta_z") if n in measured and lat}
+        return float(self.spec.sampling.delay), theta
 
     def new_controller(self) -> DiscreteController:
         """A fresh controller object for one simulation run."""
         if isinstance(self.details, MpcDesign):
             return MpcController(self.details, name=self.spec.name)
         return LinearController(self.compensator, name=self.spec.name)
+
+
+def _plant_at(
+    spec: DesignSpec,
+    sc: Spacecraft,
+    *,
+    hinge_angles: dict[str, float] | None,
+    full: bool,
+) -> DesignPlant:
+    """The design plant of ``spec`` on ``sc`` at other hinge angles and/or untruncated."""
+    angles = dict(spec.plant.hinge_angles)
+    angles.update(hinge_angles or {})
+    lin, _ = linear_model(
+        sc,
+        reference=spec.plant.reference,
+        hinge_angles=angles,
+        truncation=None if full else spec.plant.truncation,
+        static_correction=False if full else spec.plant.static_correction,
+        name=spec.name,
+    )
+    return design_plant(lin, hinge_drives=hinge_drives(spec.actuators))
 
 
 def _loop_plant(plant: DesignPlant, sp: SampledPlant, *, name: str) -> ct.StateSpace:
@@ -389,15 +440,36 @@ def _gains(c: PdNotchSpec, chains: tuple[FilterChain, ...], dt: float, delay: fl
     )
 
 
-def pole_table(poles: NDArray[Any], dt: float) -> list[dict[str, float]]:
-    """Closed-loop poles as ``{freq_hz, zeta, abs_z}``, slowest first, one per pair."""
+def pole_table(
+    poles: NDArray[Any], dt: float, *, physical: NDArray[Any] | None = None
+) -> list[dict[str, Any]]:
+    """Closed-loop poles as ``{freq_hz, zeta, abs_z, aliased}``, slowest first, one per pair.
+    With the plant's continuous poles ``physical``, a discrete pole near a mode's sampled
+    image keeps its physical frequency (:func:`acs.analysis.sampling.unfold_poles`;
+    ``aliased``: above the Nyquist frequency); without them ``log(z)/dt`` folds such modes."""
+    from acs.analysis.sampling import unfold_poles
+
     rows = []
-    for z in poles:
-        if z.imag < -1e-12:
-            continue
+    keep = np.asarray([z for z in poles if z.imag >= -1e-12], complex)
+    if physical is not None and keep.size:
+        s_all, _ = unfold_poles(keep, dt, np.asarray(physical, complex))
+    else:
+        s_all = None
+    for i, z in enumerate(keep):
         f, zeta = damping_of(complex(z), dt=dt)
+        aliased = False
+        if s_all is not None and np.isfinite(s_all[i]):
+            s = s_all[i]
+            wn = abs(s)
+            f, zeta = wn / (2 * math.pi), (-s.real / wn if wn > 0 else 1.0)
+            aliased = bool(abs(s.imag) > math.pi / dt)
         rows.append(
-            {"freq_hz": f if math.isfinite(f) else 0.0, "zeta": zeta, "abs_z": float(abs(z))}
+            {
+                "freq_hz": f if math.isfinite(f) else 0.0,
+                "zeta": zeta,
+                "abs_z": float(abs(z)),
+                "aliased": aliased,
+            }
         )
     rows.sort(key=lambda r: r["freq_hz"] * max(r["zeta"], 1e-9))
     return rows

@@ -136,6 +136,29 @@ class DesignPlant:
         """Indices into :attr:`modes` of the non-rigid modes."""
         return [k for k in range(self.modes.freq_hz.size) if not self.modes.rigid[k]]
 
+    def dispersion_shares(self) -> tuple[tuple[float, float, float], ...]:
+        """``(omega rad/s, e_K, e_D)`` of every flexible coupled mode: the share of its
+        modal stiffness ``phi^T K phi`` and damping ``phi^T D phi`` held by the appendages'
+        cantilever modal coordinates (the rest: hinge springs and drives, which a cantilever
+        frequency dispersion does not move). Scaling every cantilever frequency by ``k``
+        and damping ratio by ``c`` moves the mode, to first order in its shape (Rayleigh),
+        to ``omega' = omega sqrt(1 + (k^2 - 1) e_K)`` with damping ``2 zeta' omega' = 2 zeta
+        omega (1 + (k c - 1) e_D)`` (:mod:`acs.analysis.flexible`)."""
+        so = self.second_order
+        nq0 = 3 + len(self.hinge_names)
+        K = 0.5 * (so.K + so.K.T)
+        Dm = 0.5 * (so.D + so.D.T)
+        out = []
+        for k in self.flexible_modes():
+            phi = self.modes.shapes[:, k]
+            kt, dt_ = float(phi @ K @ phi), float(phi @ Dm @ phi)
+            kq = float(phi[nq0:] @ K[nq0:, nq0:] @ phi[nq0:])
+            dq = float(phi[nq0:] @ Dm[nq0:, nq0:] @ phi[nq0:])
+            e_k = min(max(kq / kt, 0.0), 1.0) if kt > 0 else 1.0
+            e_d = min(max(dq / dt_, 0.0), 1.0) if dt_ > 0 else 1.0
+            out.append((2.0 * math.pi * float(self.modes.freq_hz[k]), e_k, e_d))
+        return tuple(out)
+
 
 def _index(labels: list[str], name: str, what: str) -> int:
     try:

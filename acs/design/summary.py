@@ -78,7 +78,9 @@ def design_summary(d: ControllerDesign) -> dict[str, Any]:
         "closed_loop": {
             "stable": d.stable,
             "max_abs_z": float(np.abs(d.closed_loop_poles).max()),
-            "poles": pole_table(d.closed_loop_poles, d.dt)[:12],
+            "poles": pole_table(d.closed_loop_poles, d.dt, physical=np.linalg.eigvals(d.plant.A))[
+                :12
+            ],
         },
         "losses": [loss.as_dict() for loss in d.losses],
         "requirements": [r.as_dict() for r in spec.requirements],

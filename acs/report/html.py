@@ -12,6 +12,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from acs.analysis.freqresp import PlantMode
+from acs.analysis.sampling import unfold_poles
 from acs.design.spec import Quantity
 from acs.review.baseline import Comparison
 from acs.review.requirements import UNITS
@@ -226,22 +228,42 @@ def _crossings(review: DesignReview) -> str:
     return _table(["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows)
 
 
+def _alias(mode: PlantMode) -> str:
+    if not mode.physical:
+        return "log(z)/dt image"
+    if mode.aliased:
+        return f"aliased, shows at {fmt(mode.folded_hz)} Hz"
+    return ""
+
+
 def _poles(review: DesignReview, n: int = 10) -> str:
-    """The least damped closed-loop poles (discrete poles mapped to s = ln z / dt)."""
+    """The least damped closed-loop poles; a discrete pole near a plant mode's sampled image
+    keeps that mode's physical frequency (:func:`acs.analysis.sampling.unfold_poles`)."""
     a = review.analysis
     p = np.asarray(a.stability.poles, complex)
     if not p.size:
         return ""
-    s = np.log(p.astype(complex)) / a.dt if a.dt else p
-    s = s[s.imag >= -1e-12]
+    p = p[p.imag >= -1e-12]
+    loop = review.loop
+    names: dict[int, str] = {m.index: m.name for m in a.plant_modes if m.physical}
+    if a.dt and loop.Pc is not None:
+        s, idx = unfold_poles(p, a.dt, loop.Pc.poles)
+    else:
+        s, idx = (np.log(p.astype(complex)) / a.dt if a.dt else p), np.full(p.size, -1)
     wn = np.abs(s)
     zeta = np.where(wn > 0, -s.real / np.where(wn > 0, wn, 1.0), 1.0)
+    nyq = np.pi / a.dt if a.dt else np.inf
     rows = []
     for k in np.argsort(zeta)[:n]:
-        rows.append([fmt(wn[k] * HZ), fmt(zeta[k], 3), fmt(abs(p[k]), 8) if a.dt else ""])
+        mode = names.get(int(idx[k]), "") if idx[k] >= 0 else ""
+        if mode and abs(s[k].imag) > nyq:
+            mode += " (aliased)"
+        rows.append([fmt(wn[k] * HZ), fmt(zeta[k], 3), fmt(abs(p[k]), 8) if a.dt else "", mode])
     return (
-        f"<p>The {len(rows)} least damped closed-loop poles (of {len(a.stability.poles)}):</p>"
-        + _table(["natural frequency Hz", "damping ratio", "|z|"], rows, left=0)
+        f"<p>The {len(rows)} least damped closed-loop poles (of {len(a.stability.poles)}); "
+        "a pole near a plant mode's sampled image is given at that mode's physical frequency "
+        "(above Nyquist: aliased):</p>"
+        + _table(["natural frequency Hz", "damping ratio", "|z|", "plant mode"], rows, left=0)
     )
 
 
@@ -277,20 +299,35 @@ def _flexible(review: DesignReview) -> str:
                 [
                     m.mode.name,
                     fmt(m.mode.freq_hz),
+                    _alias(m.mode),
                     fmt(m.mode.zeta, 3),
                     m.kind.value,
                     fmt(m.attenuation_db),
                     fmt(m.worst_phase_margin_deg),
-                    f"×{w.freq_scale:.3g}, ζ {w.zeta:.3g}, {w.channel}",
+                    f"×{w.freq_scale:.3g} ({fmt(w.natural_omega * HZ)} Hz), ζ {w.zeta:.3g}, "
+                    f"{w.channel}",
                 ]
             )
         parts.append(
-            f"<p>Each mode over a frequency dispersion of ±{100 * disp:g} % and its damping "
-            f"×0.5–1, loop-at-a-time at the plant input; the worst case is named.</p>"
+            f"<p>Each mode over a dispersion of ±{100 * disp:g} % of the cantilever "
+            f"frequencies (every mode moved together, by its stiffness share) and its damping "
+            f"×0.5–1, loop-at-a-time at the plant input; the worst case is named with its "
+            f"physical frequency. Frequencies are physical (continuous-time); a mode above the "
+            f"Nyquist frequency is marked aliased with the frequency at which it shows in the "
+            f"sampled loop.</p>"
         )
         parts.append(
             _table(
-                ["mode", "Hz", "ζ", "stabilised", "attenuation dB", "worst PM deg", "worst case"],
+                [
+                    "mode",
+                    "Hz",
+                    "sampled loop",
+                    "ζ",
+                    "stabilised",
+                    "attenuation dB",
+                    "worst PM deg",
+                    "worst case",
+                ],
                 rows,
             )
         )

@@ -182,8 +182,24 @@ class DesignReview:
         return out
 
 
-def _loop(d: ControllerDesign, plant) -> FeedbackLoop:  # noqa: ANN001
-    return FeedbackLoop(plant, d.feedback_compensator, feedback=Feedback.POSITIVE, name=d.spec.name)
+def _loop(
+    d: ControllerDesign,
+    plant,  # noqa: ANN001
+    shares: tuple[tuple[float, float, float], ...] = (),
+) -> FeedbackLoop:
+    """The design's loop on a continuous loop plant (:meth:`ControllerDesign.
+    continuous_loop_plant`): sampled by the loop with the design's computational delay and
+    sensor latency (:meth:`ControllerDesign.loop_delays`), physical modes kept."""
+    delay, latency = d.loop_delays()
+    return FeedbackLoop(
+        plant,
+        d.feedback_compensator,
+        feedback=Feedback.POSITIVE,
+        delay=delay,
+        sensor_delays=latency,
+        mode_shares=shares,
+        name=d.spec.name,
+    )
 
 
 def _dispersions(spec: DesignSpec) -> list[float]:
@@ -296,8 +312,8 @@ def review_design(
     d = designed if designed is not None else design(spec, sc)
     spec.remember_design(sc, d)  # the flights' controllers reuse this design
     mark("design", 0.1)
-    plant = d.loop_plant()
-    loop = _loop(d, plant)
+    plant = d.continuous_loop_plant()
+    loop = _loop(d, plant, d.plant.dispersion_shares())
     disp = _dispersions(spec)
     a = analyse_loop(
         loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=disp[0]))
@@ -312,7 +328,7 @@ def review_design(
     full = None
     if s.full_model:
         full = analyse_loop(
-            _loop(d, d.loop_plant_at(sc, full=True)),
+            _loop(d, d.continuous_loop_plant_at(sc, full=True)),
             settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
         )
         checks.append(_stability("stable-full-model", "full linear model", full))
@@ -328,7 +344,9 @@ def review_design(
         # every hinge at the same angle: the arrays of one drive axis turn together
 
         def build(angle: float) -> FeedbackLoop:
-            return _loop(d, d.loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle)))
+            return _loop(
+                d, d.continuous_loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle))
+            )
 
         sweep = margin_sweep(
             build,
@@ -343,7 +361,7 @@ def review_design(
 
         def build_dispersed(freq_scale: float, zeta_scale: float) -> FeedbackLoop:
             moved = dispersed(sc, freq_scale=freq_scale, zeta_scale=zeta_scale)
-            return _loop(d, d.loop_plant_at(moved))
+            return _loop(d, d.continuous_loop_plant_at(moved))
 
         dispersion = margin_sweep(
             build_dispersed,
