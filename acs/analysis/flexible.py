@@ -128,6 +128,9 @@ class ModeStabilisation(Result):
     worst_phase_margin_deg : phase-stabilised only: smallest ``|PM|`` over the cases.
     worst_case : the case that decides (largest peak, or smallest phase margin).
     freq_uncertainty, zeta_range : the uncertainty assessed.
+    peak_phase_margin_deg : the smallest distance over the cases of ``arg l`` at the peak
+        from -180 deg: the phase margin the mode would have if its peak reached 0 dB (what
+        a mode gain-stabilised by less than the required attenuation has to show).
     """
 
     mode: PlantMode
@@ -140,6 +143,7 @@ class ModeStabilisation(Result):
     worst_case: ModeCase
     freq_uncertainty: float
     zeta_range: tuple[float, float]
+    peak_phase_margin_deg: float = float("nan")
 
 
 def _folded(loop: FeedbackLoop, s: complex) -> complex:
@@ -343,6 +347,7 @@ def mode_stabilisation(
         worst_case=decisive,
         freq_uncertainty=unc.freq_uncertainty,
         zeta_range=(zlo, zhi),
+        peak_phase_margin_deg=min(abs(180.0 - abs(c.phase_deg)) for c in cases),
     )
 
 

@@ -31,7 +31,10 @@ failing one, else the one with the least margin; :class:`RequirementResult`), an
 must be gain-stabilised by ``min`` dB; with ``"gain_or_phase"`` a mode may instead be
 phase-stabilised with every local 0 dB crossing's ``|PM|`` >= ``phase_margin_deg``
 (default 30 deg); a phase-stabilised mode with no local crossing lies inside the bandwidth and
-is covered by the rigid-body margins (reported as such). A passing row shows the smallest
+is covered by the rigid-body margins (reported as such); a mode below 0 dB but short of
+``min`` dB must then be phase-stabilised at its peak (``arg l`` there at least
+``phase_margin_deg`` from -180 deg in every case: the PM it would have were the peak to reach
+0 dB). A passing row shows the smallest
 attenuation of the gain-stabilised modes (dB); a failing one its binding mode: a
 phase-stabilised mode with its PM in deg ("phase-stabilised, PM x deg < y"), or a mode
 short of ``min`` dB, whichever falls shortest relative to its own limit.
@@ -308,7 +311,20 @@ def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[
     for m in modes:
         label = f"{m.mode.name} {m.mode.freq_hz:.3g} Hz"
         att = m.attenuation_db
-        if m.kind is Stabilisation.GAIN:
+        if m.kind is Stabilisation.GAIN and not _ok(att, r) and rule == "gain_or_phase":
+            # below 0 dB but by less than the required attenuation: it must then be
+            # phase-stabilised at its peak (the PM it would have, were the peak at 0 dB)
+            pm = m.peak_phase_margin_deg
+            ok = bool(pm >= pm_min)
+            rel = ">=" if ok else "<"
+            note = (
+                f"attenuation {format_value(att)} dB < {r.limit:g}: phase-stabilised at its "
+                f"peak, phase {format_value(pm, 3)} deg from -180 {rel} {pm_min:g}"
+            )
+            items.append(
+                ItemValue(item=label, value=pm, passed=ok, note=note, unit="deg", limit=pm_min)
+            )
+        elif m.kind is Stabilisation.GAIN:
             ok = _ok(att, r)
             note = "gain-stabilised" + (
                 "" if ok else f", attenuation {format_value(att)} dB {_op(r, False)} {r.limit:g}"
