@@ -20,14 +20,16 @@ from acs.design.spec import Quantity, Requirement
 from acs.review.requirements import ItemValue, _flexible_items, _result
 
 
-def _mode(name: str, hz: float, kind: Stabilisation, att: float, pm: float | None):  # noqa: ANN202
+def _mode(  # noqa: ANN202
+    name: str, hz: float, kind: Stabilisation, att: float, pm: float | None, peak_pm: float = 10.0
+):
     case = ModeCase(
         freq_scale=0.8,
         zeta=0.005,
         channel="T_x",
         peak_omega=2 * math.pi * hz,
         peak_db=-att,
-        phase_deg=-170.0,
+        phase_deg=-180.0 + peak_pm,
         phase_margin_deg=pm,
     )
     return ModeStabilisation(
@@ -41,6 +43,7 @@ def _mode(name: str, hz: float, kind: Stabilisation, att: float, pm: float | Non
         worst_case=case,
         freq_uncertainty=0.2,
         zeta_range=(0.0025, 0.005),
+        peak_phase_margin_deg=peak_pm,
     )
 
 
@@ -94,13 +97,26 @@ def test_every_mode_phase_stabilised_shows_the_smallest_pm() -> None:
     assert res.why == "phase-stabilised, PM 41 deg >= 30"
 
 
-def test_failing_gain_mode_binds_when_it_is_the_worst_shortfall() -> None:
-    """Two failing items: attenuation 4 dB vs 6 (a third short) and PM 23.9 vs 30 (a fifth
-    short): the larger relative shortfall binds."""
+def test_the_larger_relative_shortfall_binds() -> None:
+    """Of several failing items the largest shortfall relative to the item's own limit binds.
+    "gain_or_phase": a mode short of the attenuation (4 dB < 6) must be phase-stabilised at
+    its peak; 10 deg from -180 against 30 (2/3 short) binds before PM 23.9 vs 30 (0.2
+    short), 29 deg (1/30 short) does not. "gain": 4 dB vs 6 (1/3 short) binds alone, the
+    not-gain-stabilised mode's -12 dB (3 times short) before it."""
     res = _eval(_flex(), [GAIN, GAIN_LOW, PHASE])
     assert not res.passed and res.worst == "panel_q3 2.5 Hz"
-    assert res.value == 4.0 and res.unit == "dB"
+    assert res.value == 10.0 and res.unit == "deg" and res.binding_limit == 30.0
+    assert (
+        res.why == "attenuation 4 dB < 6: phase-stabilised at its peak, phase 10 deg from -180 < 30"
+    )
+    near = _mode("panel_q3", 2.5, Stabilisation.GAIN, 4.0, None, peak_pm=29.0)
+    res = _eval(_flex(), [GAIN, near, PHASE])
+    assert res.worst == "panel_q1 0.5 Hz" and res.value == 23.9  # 1/30 short vs 6.1/30
+    res = _eval(_flex(rule="gain"), [GAIN, GAIN_LOW])
+    assert res.worst == "panel_q3 2.5 Hz" and res.value == 4.0 and res.unit == "dB"
     assert res.why == "gain-stabilised, attenuation 4 dB < 6"
+    res = _eval(_flex(rule="gain"), [GAIN, GAIN_LOW, PHASE])
+    assert res.worst == "panel_q1 0.5 Hz" and res.value == -12.0 and res.unit == "dB"
 
 
 def test_rule_gain_names_the_not_gain_stabilised_mode() -> None:
