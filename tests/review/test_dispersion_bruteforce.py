@@ -74,7 +74,13 @@ def _check(acs: dict, worst: dict) -> None:
     assert acs.keys() == worst.keys()
     for name, r in acs.items():
         bf = worst[name]
-        if bf < 0.0:
+        if bf < -60.0:
+            # a mode that barely couples (e.g. a wing's bending about an axis it hardly
+            # moves; two-wing wing_minus_y_q2 peaks near -145 dB) has no resonance of its own
+            # above the background there: only the verdict is compared (the -60 dB floor of
+            # the phase-crossing search, AnalysisSettings.phase_crossing_floor_db)
+            assert r.worst_peak_db < -60.0 and r.kind.value == "gain", (name, r.worst_peak_db, bf)
+        elif bf < 0.0:
             # 0.15 dB, not the issue's 0.1: the fixed-shape dispersion follows the coupled
             # frequency exactly (Rayleigh shares) but not the mode-shape change; measured
             # worst 0.1005 dB (seed antenna_q5 at x0.81, its alias 0.1 Hz from antenna_q2's),
