@@ -153,12 +153,12 @@ class ModalResponse:
     Build with :meth:`from_statespace` or :meth:`from_linear_model`; evaluate with
     :meth:`frequency_response` (``omega`` in rad/s) or :meth:`__call__` (``x = s`` or ``z``).
 
-    Accuracy, whatever the realisation. The system ``[[A, B], [C, 0]]`` is balanced (not ``A``
-    alone). Rigid poles, ``|s| <= rigid_tol = 10 sqrt(eps) ||A_bal||_1`` (``s = log(z)/dt``,
-    the tolerance over ``dt`` when discrete; :mod:`acs.analysis.freqresp_exact`), go to the
-    dense block, are reported at exactly ``s = 0`` by :attr:`all_poles`, and are never modes.
-    The modal sum is then checked against an accurate evaluator (LU solves of the balanced
-    matrices up to 120 states, Schur-form back substitution above) at 16 to 44 points; if the
+    Accuracy, whatever the realisation. Rigid poles, ``|s| <= rigid_tol = 10 sqrt(eps)
+    ||A_bal||_1`` (``s = log(z)/dt``, the tolerance over ``dt`` when discrete;
+    :mod:`acs.analysis.freqresp_exact`), go to the dense block, are reported at exactly
+    ``s = 0`` by :attr:`all_poles`, and are never modes. The modal sum is then checked against
+    an accurate evaluator (LU solves of the system ``[[A, B], [C, 0]]`` balanced as a whole, up
+    to 120 states; Schur-form back substitution above) at 16 to 44 points; if the
     normwise difference exceeds ``check_tol`` (1e-9; the 50-mode benchmark plant's modal
     sum is 1.3e-11 off, docs/analysis.md) the accurate evaluator is used instead
     (:attr:`evaluator`, :attr:`modal_error`), ``O(n^3)`` or ``O(n^2)`` per point, and the poles
@@ -264,8 +264,9 @@ class ModalResponse:
         ----------
         sys : continuous or discrete ``StateSpace``.
         inputs, outputs : signal names to keep (default: all).
-        cond_max : eigenvalues with a condition number above this go to the dense block (as
-            do the rigid poles, ``|s| <= rigid_tol``; see :mod:`acs.analysis.freqresp_exact`).
+        cond_max : eigenvalues with a condition number above this and a neighbour within their
+            error bound go to the dense block (as do the rigid poles, ``|s| <= rigid_tol``; see
+            :mod:`acs.analysis.freqresp_exact`).
         check_tol : largest normwise difference between the modal sum and the Schur-form
             solve at the check points for which the modal sum is used (else the Schur form).
         """
@@ -293,7 +294,9 @@ class ModalResponse:
                 pole_states=(),
                 **common,  # type: ignore[arg-type]
             )
-        Ab, Bb, Cb, scale = _balance_system(A, B, C)
+        Ab, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
+        Bb = B / scale[:, None]
+        Cb = C * scale[None, :]
         tol_s = rigid_tolerance(Ab, dt)
         T, Z, k, lam, V, kappa = _block_diagonalise(Ab, cond_max, dt, tol_s)
         form = _modal_form(T, Z, k, V, Bb, Cb)
@@ -312,7 +315,7 @@ class ModalResponse:
         # Self-check against the backward-stable Schur-form solve (module docstring).
         exact: DirectEvaluator | SchurEvaluator
         if n <= DIRECT_MAX_STATES:
-            exact = DirectEvaluator(Ab, Bb, Cb)
+            exact = DirectEvaluator(*_balance_system(A, B, C)[:3])
         else:
             Tc, Zc = sla.rsf2csf(T, Z)
             exact = SchurEvaluator(Tc, Zc.conj().T @ Bb, Cb @ Zc)
@@ -548,11 +551,13 @@ def _balance_system(
     A: np.ndarray, B: np.ndarray, C: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Diagonal similarity by powers of 2 (exact) balancing the system matrix
-    ``[[A, B], [C, 0]]``, not ``A`` alone (as SLICOT ``TB01ID``): ``A`` balanced alone can leave
-    ``B`` and ``C`` scaled by ``1e10`` against each other (``control.ss(tf)`` with slycot), and
-    then an ``eps ||A||`` backward error of the Schur form swamps the ``1e-10``-sized couplings
-    that carry the rigid-body response. ``B`` and ``C`` are first scaled by powers of 2 to the
-    size of ``A`` so that they steer, not dominate, the scaling; their factors are undone.
+    ``[[A, B], [C, 0]]``, not ``A`` alone (as SLICOT ``TB01ID``), for the accurate evaluator:
+    ``A`` balanced alone can leave ``B`` and ``C`` scaled by ``1e10`` against each other
+    (``control.ss(tf)`` with slycot), and then the ``eps ||A||`` error of any solve swamps the
+    ``1e-10``-sized couplings that carry the rigid-body response. (The eigen-decomposition
+    keeps ``A`` balanced alone: system balancing raised the eigenvalue condition numbers of 4
+    modes of the 200-mode benchmark plant above ``cond_max``.) ``B`` and ``C`` are first
+    scaled by powers of 2 to the size of ``A`` so that they steer, not dominate, the scaling.
     Returns ``A_bal, B_bal, C_bal, scale`` (``A_bal = S^-1 A S``, ``S = diag(scale)``)."""
     n, nu, ny = A.shape[0], B.shape[1], C.shape[0]
     na = max(float(np.linalg.norm(A, 1)), np.finfo(float).tiny)
@@ -570,8 +575,9 @@ def _balance_system(
 def _block_diagonalise(
     A: np.ndarray, cond_max: float, dt: float, tol_s: float
 ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray, np.ndarray]:
-    """Real Schur form ``A = Z T Z^T`` reordered so that the ``k`` ill-conditioned eigenvalues
-    (condition number ``1/|y^H x|`` above ``cond_max``) and the rigid ones (``|s| <= tol_s``,
+    """Real Schur form ``A = Z T Z^T`` reordered so that the ``k`` numerically multiple
+    eigenvalues (condition number ``1/|y^H x|`` above ``cond_max`` and a neighbour within ``10
+    kappa eps ||A||_1``) and the rigid ones (``|s| <= tol_s``,
     ``s = log(z)/dt`` if discrete) lead, and the eigen-decomposition ``T22 = V diag(lam) V^-1``
     of the rest. Returns ``T, Z, k, lam, V, kappa`` (``kappa``: condition numbers of ``lam``)."""
     n = A.shape[0]
@@ -579,7 +585,15 @@ def _block_diagonalise(
     w, vl, vr = sla.eig(T, left=True, right=True)
     kappa = 1.0 / np.maximum(np.abs(np.einsum("ij,ij->j", vl.conj(), vr)), 1e-300)
     rigid = np.abs(s_image(w, dt)) <= tol_s
-    bad = np.flatnonzero((kappa > cond_max) | rigid)
+    # Ill-conditioned AND not separable from a neighbour within its own error bound (a
+    # numerically multiple eigenvalue: Jordan blocks, delay chains at z = 0). An isolated
+    # ill-conditioned one (a slow mode of a companion form) stays a listed mode; the
+    # self-check then decides whether the modal sum is accurate enough.
+    gap = np.abs(w[:, None] - w[None, :])
+    np.fill_diagonal(gap, np.inf)
+    err = 10.0 * kappa * np.finfo(float).eps * max(float(np.linalg.norm(A, 1)), 1e-300)
+    multiple = (kappa > cond_max) & (gap.min(axis=1, initial=np.inf) <= err)
+    bad = np.flatnonzero(multiple | rigid)
     if not bad.size:
         return T, Z, 0, w.astype(complex), vr.astype(complex), kappa
     # Flag the Schur diagonal positions nearest to the ill-conditioned eigenvalues.

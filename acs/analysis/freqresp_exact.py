@@ -171,6 +171,7 @@ def check_points(
         sp = s[pick]
         pts.append(1j * sp.imag + np.maximum(np.abs(sp.real), 1e-3 * np.abs(sp)))
     out = np.concatenate(pts)
+    out = out[np.abs(out) > 1.01 * tol_s]  # G is inf at the rigid poles by convention
     return np.exp(out * dt) if dt else out
 
 

@@ -8,7 +8,8 @@ inertia, the mode on axis 1 so that every realisation below is minimal), realise
 * ``companion``: ``scipy.signal.tf2ss`` per input column (controllable canonical form);
 * ``slycot``: ``control.ss(control.tf(...))``, python-control's own conversion (slycot
   ``td04ad``), the realisation of the issue (rigid double pole split into ``+-j 1e-9``);
-  skipped alone when slycot is missing;
+  skipped alone when slycot is missing; ``slycot_recorded``: one such realisation recorded
+  in the file, so that the defect is reproduced without slycot;
 * ``similar``: the modal form under a random similarity ``T`` with ``cond(T) = 1e2``.
 
 Oracle: the same transfer function in mpmath (30 digits) from the parameters -- exact
@@ -19,6 +20,7 @@ for the sampled loop; the controller from its float matrices (exactly the float 
 from __future__ import annotations
 
 import functools
+import importlib.util
 
 import control as ct
 import mpmath
@@ -36,7 +38,7 @@ JM = np.array([[100.0, 8.0], [8.0, 150.0]])  # 2x2 inertia, kg m^2
 PHI = np.array([np.sqrt(PHI2), 0.0])  # mode shape: axis 1 only (minimal realisations)
 DT = 0.1  # s, sampled loop (Nyquist 31 rad/s, above the 9.4 rad/s mode)
 KP, KD, TAU = 25.0, 70.0, 0.5  # PD: crossover ~0.3 rad/s, roll-off at 2 rad/s
-REALISATIONS = ("modal", "companion", "slycot", "similar")
+REALISATIONS = ("modal", "companion", "slycot", "slycot_recorded", "similar")
 
 
 def rel_tol(kind: str, dt: float) -> float:
@@ -135,6 +137,117 @@ def _similar(n_ax: int, cond: float = 1e2) -> tuple[np.ndarray, ...]:
     return rnd(Tm * Am * Ti), rnd(Tm * Bm), rnd(Cm * Ti)
 
 
+#: ``control.ss(control.tf(...))`` of this plant, recorded with python-control 0.10.2 and
+#: slycot 0.7.1 (hex floats, exact): the issue's realisation, reproduced without slycot.
+SLYCOT_RECORDED = {
+    1: (
+        [
+            [
+                "-0x1.8209f5b22baaap-4",
+                "0x1.1c3e9e8c4d880p+3",
+                "-0x1.fffa2e702abf8p-50",
+                "0x1.9114b218a1a46p-56",
+            ],
+            [
+                "-0x1.4000000000001p+3",
+                "-0x1.6d9d30f0aaad0p-61",
+                "0x1.c3b5e9d8889e0p-58",
+                "0x1.37a1e9f8abe2bp-54",
+            ],
+            ["0x0.0p+0", "-0x1.99999999999a0p-4", "0x1.b1d91c9230606p-47", "0x1.4bef80bc97e40p-61"],
+            ["0x0.0p+0", "0x0.0p+0", "-0x1.ffffffffffffep-1", "-0x1.b208000000000p-47"],
+        ],
+        [
+            ["-0x1.0000000000000p+0"],
+            ["0x0.0p+0"],
+            ["0x0.0p+0"],
+            ["0x0.0p+0"],
+        ],
+        [
+            ["0x0.0p+0", "0x1.54c985f06f690p-10", "-0x1.ee213a7dc0a10p-11", "0x1.c6ca9746e2730p-1"],
+        ],
+    ),
+    2: (
+        [
+            [
+                "-0x1.8209f5b22baadp-4",
+                "-0x1.d000000000000p-56",
+                "-0x1.1c3e9e8c4d87bp+3",
+                "0x1.4be8137667b6ep-56",
+                "0x1.fffa310ce0b9ep-50",
+                "-0x1.9af0f62a161b2p-56",
+            ],
+            [
+                "-0x1.b4443b0601ebbp-57",
+                "0x1.4c7f7464250e4p-62",
+                "0x1.1fecf4ccce78ap-56",
+                "-0x1.ac3a420cf8572p-62",
+                "-0x1.463e25ac9997ap-57",
+                "-0x1.b670851522c9bp-59",
+            ],
+            [
+                "0x1.4000000000003p+3",
+                "0x1.138c000000000p-51",
+                "0x1.f750f7c9f789ap-55",
+                "0x1.65eb3796020d4p-61",
+                "0x1.632548ede3f8bp-53",
+                "0x1.c8d94f058f324p-54",
+            ],
+            [
+                "0x0.0p+0",
+                "-0x1.999999999999bp-4",
+                "-0x1.9b8a1f08e8800p-66",
+                "-0x1.f43c2cecc3c5ep-58",
+                "-0x1.2019842a5de17p-55",
+                "-0x1.1c1302aa1ce84p-62",
+            ],
+            [
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "-0x1.9999999999999p-4",
+                "0x1.c166d475d7768p-63",
+                "-0x1.4fb0e20a0973ep-48",
+                "-0x1.3d9576e725380p-61",
+            ],
+            [
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "-0x1.0000000000000p+0",
+                "0x1.5000000000000p-48",
+            ],
+        ],
+        [
+            ["-0x1.0000000000000p+0", "-0x1.8000000000000p-55"],
+            ["0x0.0p+0", "-0x1.0000000000000p+0"],
+            ["0x0.0p+0", "0x0.0p+0"],
+            ["0x0.0p+0", "0x0.0p+0"],
+            ["0x0.0p+0", "0x0.0p+0"],
+            ["0x0.0p+0", "0x0.0p+0"],
+        ],
+        [
+            [
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "-0x1.55e914cdf2328p-10",
+                "-0x1.5f05e5662738cp-8",
+                "0x1.f03f433e20378p-11",
+                "-0x1.c8bd7912cf203p-1",
+            ],
+            [
+                "0x0.0p+0",
+                "0x0.0p+0",
+                "0x1.c14f3a1c5b270p-15",
+                "0x1.123c9b37cea32p-4",
+                "-0x1.a776d664cd3c8p-15",
+                "0x1.85c06750e75c1p-5",
+            ],
+        ],
+    ),
+}
+
+
 @functools.cache
 def plant(kind: str, n_ax: int) -> ct.StateSpace:
     ins = [f"u{i}" for i in range(n_ax)]
@@ -144,6 +257,10 @@ def plant(kind: str, n_ax: int) -> ct.StateSpace:
         num, den = _tf_columns(n_ax)
         sys = ct.ss(ct.tf(num, den))
         A, B, C = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
+    elif kind == "slycot_recorded":
+        A, B, C = (
+            np.array([[float.fromhex(v) for v in r] for r in M]) for M in SLYCOT_RECORDED[n_ax]
+        )
     else:
         A, B, C = {"modal": _modal, "companion": _companion, "similar": _similar}[kind](n_ax)
     assert A.shape[0] == 2 * n_ax + 2  # minimal: one copy of the mode
@@ -352,8 +469,8 @@ def test_analysis_agrees_across_realisations(n_ax, dt):
     relative (see rel_tol) with the modal (physical-coordinate) realisation's."""
     ref = analysis("modal", n_ax, dt)
     for kind in REALISATIONS[1:]:
-        if kind == "slycot":
-            pytest.importorskip("slycot")
+        if kind == "slycot" and importlib.util.find_spec("slycot") is None:
+            continue  # its recorded twin, slycot_recorded, still runs
         a = analysis(kind, n_ax, dt)
         tol = rel_tol(kind, dt)
         for pt in (LoopPoint.INPUT, LoopPoint.OUTPUT):
@@ -413,10 +530,9 @@ def test_slow_structural_mode_is_listed_and_the_tolerance_scales_with_the_plant(
 
 
 def _balanced(P: ct.StateSpace) -> np.ndarray:
-    from acs.analysis.freqresp import _balance_system
+    import scipy.linalg as sla
 
-    A, B, C = (np.asarray(m, float) for m in (P.A, P.B, P.C))
-    return _balance_system(A, B, C)[0]
+    return sla.matrix_balance(np.asarray(P.A, float), permute=False, separate=True)[0]
 
 
 def test_gravity_gradient_libration_is_a_listed_rigid_body_mode():
