@@ -129,7 +129,11 @@ def _failure(r: RequirementResult, fmt: Any) -> str:
     op = ">=" if r.sense == "min" else "<="
     unit = f" {r.unit}" if r.unit else ""
     where = f" at {r.worst}" if r.worst else ""
-    return f"{r.id} ({r.quantity} = {fmt(r.value)}{unit}{where}; required {op} {r.limit:g}{unit})"
+    limit = r.limit if r.binding_limit is None else r.binding_limit  # the binding item's own
+    why = f": {r.why}" if r.why else ""
+    return (
+        f"{r.id} ({r.quantity} = {fmt(r.value)}{unit}{where}; required {op} {limit:g}{unit}{why})"
+    )
 
 
 def check_lines(check: dict[str, Any] | None) -> list[str]:

@@ -39,7 +39,13 @@ def test_degenerate_notch_design_fails_acs_design(tmp_path, capsys) -> None:  # 
     out = capsys.readouterr().out
     line = next(x for x in out.splitlines() if "design check: FAIL" in x)
     # the failing requirement named with its value and its limit
-    assert re.search(r"flex-gain \(flexible_attenuation_db = [0-9.]+ dB .*required >= 6 dB\)", line)
+    # the binding mode: short of 6 dB (dB), or, under gain_or_phase, below 0 dB but short of
+    # it and judged on its peak phase margin against its own 30 deg
+    assert re.search(
+        r"flex-gain \(flexible_attenuation_db = [0-9.]+ "
+        r"(dB .*required >= 6 dB|deg .*required >= 30 deg: .*phase-stabilised at its peak)",
+        line,
+    ), line
     assert "rigid-pm" not in line  # the bounded notch keeps the rigid margins
     assert "[FAIL] flex-gain" in out
     assert "warning: notch placement: mode 5 (0.835 Hz) on axis y" in out
@@ -56,7 +62,9 @@ def test_degenerate_notch_design_fails_acs_design(tmp_path, capsys) -> None:  # 
         [-180, -135, -90, -45, 0, 45, 90, 135], abs=1e-9
     )
     flex = next(r for r in check["requirements"] if r["id"] == "flex-gain")
-    assert not flex["passed"] and flex["value"] < 6.0 and flex["limit"] == 6.0
+    assert not flex["passed"] and flex["limit"] == 6.0
+    own = flex["binding_limit"] if flex["binding_limit"] is not None else flex["limit"]
+    assert flex["value"] < own
 
 
 def test_unbounded_degenerate_notch_fails_on_rigid_pm(tmp_path, capsys) -> None:  # noqa: ANN001
