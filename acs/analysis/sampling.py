@@ -42,10 +42,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import scipy.linalg as sla
 
 from acs.analysis.freqresp import ComplexArray, FloatArray
 from acs.errors import AcsInputError
+from acs.verify.sampled import zoh_integrals
 
 #: delays within this many periods of a whole number of samples count as whole (float noise)
 WHOLE_SAMPLE_TOL = 1e-9
@@ -69,29 +69,17 @@ def folded_frequency(omega: float | FloatArray, dt: float) -> float | FloatArray
     return float(f) if np.ndim(f) == 0 else f
 
 
-def _zoh(A: FloatArray, B: FloatArray, h: float) -> tuple[FloatArray, FloatArray]:
-    """``(e^{A h}, int_0^h e^{A r} dr B)`` (``h >= 0``)."""
-    n, m = B.shape
-    if h == 0.0:
-        return np.eye(n), np.zeros((n, m))
-    M = np.zeros((n + m, n + m))
-    M[:n, :n] = A * h
-    M[:n, n:] = B * h
-    E = sla.expm(M)
-    return E[:n, :n], E[:n, n:]
-
-
 def _input_window(
     A: FloatArray, B: FloatArray, h: float, g: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Over ``[t_j, t_j + h]`` the input is ``v_{j-1}`` until ``t_j + g`` and ``v_j`` after:
     ``x(t_j + h) = E x_j + G_old v_{j-1} + G_new v_j``. Returns ``(E, G_old, G_new)``."""
-    E, _ = _zoh(A, B, h)
+    E, _ = zoh_integrals(A, B, h)
     if h <= g:
-        _, G = _zoh(A, B, h)
+        _, G = zoh_integrals(A, B, h)
         return E, G, np.zeros_like(G)
-    Eh, G_new = _zoh(A, B, h - g)
-    _, Gg = _zoh(A, B, g)
+    Eh, G_new = zoh_integrals(A, B, h - g)
+    _, Gg = zoh_integrals(A, B, g)
     return E, Eh @ Gg, G_new
 
 
