@@ -257,7 +257,8 @@ def loop_grid(
     n = len(loop.channels(at))
 
     def watched(w: FloatArray) -> ComplexArray:
-        L = loop.loop_response(w, at)
+        with np.errstate(all="ignore"):  # omega = 0 on a rigid pole: dropped below
+            L = loop.loop_response(w, at)
         cols = [loop_at_a_time(L, j) for j in range(n)] if n > 1 else [L[:, 0, 0]]
         return np.stack(cols, axis=1)
 

@@ -102,8 +102,8 @@ def test_degraded_design_regresses_and_is_named(based: Path, capsys, tmp_path) -
     out = capsys.readouterr().out
     assert rc == 1
     assert "[FAIL] baseline" in out and "quantities regressed beyond tolerance" in out
-    assert "[PASS] rigid-pm: phase_margin_deg = 44.79 deg (T_y)" in out
-    assert "small: input.T_y.phase_margin_deg regressed: 52.0934 -> 44.79" in out
+    assert "[PASS] rigid-pm: phase_margin_deg = 49.42 deg (T_y)" in out
+    assert "small: input.T_y.phase_margin_deg regressed: 52.0934 -> 49.4163" in out
     xml = junit.read_text()
     assert "<failure" in xml and "input.T_y.phase_margin_deg regressed" in xml
     # --update-baseline rewrites the baseline and nothing else

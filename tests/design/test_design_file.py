@@ -178,8 +178,8 @@ BAD = [
     (
         "seed_pd_notch.toml",
         {
-            'quantity = "settling_time_s"\nmax = 60.0': (
-                'quantity = "settling_time_s"\nmax = 60.0\nover = "hinge_angles"'
+            'quantity = "settling_time_s"\nmax = 100.0': (
+                'quantity = "settling_time_s"\nmax = 100.0\nover = "hinge_angles"'
             )
         },
         "over = 'hinge_angles' applies to gain, phase",
