@@ -93,6 +93,29 @@ class ChannelAnalysis(Result):
     bandwidth: float | None
     bandwidth_T: float | None
 
+    def headline(self) -> str:
+        return f"ChannelAnalysis {self.channel!r} (loop at a time)"
+
+    def rows(self) -> list[tuple[str, str]]:
+        return _margin_rows(self.classical) + [
+            ("disk margin", f"{self.disk.alpha:.4g}"),
+            ("peak |S|", f"{self.sensitivity_peak:.4g} at {_hz(self.sensitivity_peak_omega)}"),
+        ]
+
+
+def _hz(omega: float | None) -> str:
+    return "-" if omega is None else f"{omega / (2 * np.pi):.4g} Hz"
+
+
+def _margin_rows(c: ClassicalMargins) -> list[tuple[str, str]]:
+    """Gain, phase, delay and modulus margin of one loop, with where they bind."""
+    return [
+        ("gain margin", f"{c.gain_margin_db:.4g} dB at {_hz(c.gain_margin_omega)}"),
+        ("phase margin", f"{c.phase_margin_deg:.4g} deg at {_hz(c.phase_margin_omega)}"),
+        ("delay margin", f"{c.delay_margin:.4g} s"),
+        ("modulus margin", f"{c.modulus_margin:.4g} at {_hz(c.modulus_margin_omega)}"),
+    ]
+
 
 @dataclass(frozen=True, kw_only=True)
 class LoopPointAnalysis(Result):
@@ -117,6 +140,20 @@ class LoopPointAnalysis(Result):
     omega: FloatArray = array_field()
     L: ComplexArray = array_field()
     channel_L: ComplexArray = array_field()
+
+    def headline(self) -> str:
+        return f"LoopPointAnalysis at the plant {self.at.value} ({len(self.channels)} channels)"
+
+    def rows(self) -> list[tuple[str, str]]:
+        out = [
+            (
+                c.channel,
+                f"GM {c.classical.gain_margin_db:.3g} dB, PM {c.classical.phase_margin_deg:.3g} "
+                f"deg, delay {c.classical.delay_margin:.3g} s, disk {c.disk.alpha:.3g}",
+            )
+            for c in self.channels
+        ]
+        return out + [("multiloop disk margin", f"{self.multiloop_disk.alpha:.4g}")]
 
     def channel(self, name: str) -> ChannelAnalysis:
         for c in self.channels:
@@ -172,6 +209,26 @@ class LoopAnalysis(Result):
                 + (f" ({self.message})" if self.message else "")
             )
         return res
+
+    def headline(self) -> str:
+        s = self.stability
+        size = "largest |z|" if s.discrete else "largest Re s"
+        verdict = "stable" if s.stable else "UNSTABLE"
+        rate = f", sampled at {1 / self.dt:.4g} Hz" if self.dt else ", continuous"
+        return (
+            f"LoopAnalysis {self.name!r}: {verdict} ({size} {s.abscissa:.6g}){rate}, "
+            f"delay {self.delay * 1e3:.4g} ms"
+        )
+
+    def rows(self) -> list[tuple[str, str]]:
+        if not self.stability.stable:
+            return [("margins", self.message or "none: the closed loop is unstable")]
+        units = {"_db": " dB", "_deg": " deg", "_s": " s"}
+        out = []
+        for key, value in self.summary().items():
+            unit = next((u for suffix, u in units.items() if key.endswith(suffix)), "")
+            out.append((key, f"{value:.4g}{unit}"))
+        return out
 
     def summary(self) -> dict[str, float]:
         """Worst case over channels of each margin, flat, every quantity "larger is better".

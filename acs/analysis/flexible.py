@@ -23,6 +23,7 @@ sweeps (:mod:`acs.analysis.sweep`), which rebuild the plant.
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -144,6 +145,31 @@ class ModeStabilisation(Result):
     freq_uncertainty: float
     zeta_range: tuple[float, float]
     peak_phase_margin_deg: float = float("nan")
+
+    def headline(self) -> str:
+        m = self.mode
+        alias = f", aliased: shows at {m.folded_omega / (2 * math.pi):.4g} Hz" if m.aliased else ""
+        return (
+            f"ModeStabilisation {m.name!r} ({m.omega / (2 * math.pi):.4g} Hz, zeta {m.zeta:.3g}"
+            f"{alias}): {self.kind.value}-stabilised at the plant {self.at.value}"
+        )
+
+    def rows(self) -> list[tuple[str, str]]:
+        out = [
+            (
+                "worst peak",
+                f"{self.worst_peak_db:.4g} dB (attenuation {self.attenuation_db:.4g} dB)",
+            ),
+            ("peak phase margin", f"{self.peak_phase_margin_deg:.4g} deg"),
+            (
+                "uncertainty",
+                f"frequency +-{100 * self.freq_uncertainty:g} %, zeta "
+                f"{self.zeta_range[0]:.3g}..{self.zeta_range[1]:.3g}",
+            ),
+        ]
+        if self.worst_phase_margin_deg is not None:
+            out.insert(1, ("worst phase margin", f"{self.worst_phase_margin_deg:.4g} deg"))
+        return out
 
 
 def _folded(loop: FeedbackLoop, s: complex) -> complex:

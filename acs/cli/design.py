@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 from acs.cli.common import print_json
 
 if TYPE_CHECKING:
-    from acs.design.design import ControllerDesign
+    from acs.design.controller_design import ControllerDesign
     from acs.design.spec import DesignSpec
     from acs.model.spec import Spacecraft
     from acs.review.requirements import RequirementResult
@@ -52,7 +52,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from acs.design.design import design
+    from acs.design.controller_design import design
     from acs.design.summary import design_summary, text_lines
     from acs.io.design_file import load_design, write_design_outputs
     from acs.io.model_file import load_model
@@ -100,7 +100,7 @@ def check_design(spec: DesignSpec, sc: Spacecraft, d: ControllerDesign) -> dict[
     failed = [r for r in loop if not r.passed]
     return {
         "passed": not failed,
-        "requirements": [r.as_dict() for r in loop],
+        "requirements": [r.to_dict() for r in loop],
         "failed": [
             {
                 "id": r.id,

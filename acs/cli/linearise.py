@@ -112,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
         "outputs_pointing": [o for o in sys.output_labels if o not in sys.state_labels],
         "trim_inputs": dict(zip(list(sys.input_labels), lin.trim.w0.tolist(), strict=True)),
         "elastic_freq_hz": sorted((np.abs(osc) / (2 * np.pi)).tolist()),
-        "truncation": [r.as_dict() for r in reports],
+        "truncation": [r.to_dict() for r in reports],
         "warnings": list(lin.warnings),
         "files": [str(out), str(mat)],
         "elapsed_s": elapsed,

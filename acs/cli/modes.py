@@ -37,9 +37,9 @@ def run(args: argparse.Namespace) -> int:
         print_json(
             {
                 "model": sc.name,
-                "appendages": [t.as_dict() for t in tables],
-                "truncation": [r.as_dict() for r in reports],
-                "system": sm.as_dict(),
+                "appendages": [t.to_dict() for t in tables],
+                "truncation": [r.to_dict() for r in reports],
+                "system": sm.to_dict(),
                 "warnings": list(lin.warnings),
             }
         )

@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
                 "passed": ok,
                 "elapsed_s": elapsed,
                 "files": [str(files.html), str(files.pdf), str(files.json)],
-                "requirements": [r.as_dict() for r in review.requirements],
+                "requirements": [r.to_dict() for r in review.requirements],
                 "multiloop_disk_margins": to_builtin(
                     {
                         k: dict(

@@ -10,10 +10,10 @@ plant input) and fresh controller objects for simulation (``new_controller()``,
 Modules: :mod:`~acs.design.filters` (notches, roll-off, Tustin with prewarping),
 :mod:`~acs.design.pid` (PD/PID, bandwidth helper), :mod:`~acs.design.placement` (automatic
 notches), :mod:`~acs.design.plant` (design plant, sampling with delay),
-:mod:`~acs.design.lqr` (CARE/DARE, Bryson), :mod:`~acs.design.kalman` (steady-state
+:mod:`~acs.design.riccati` (CARE/DARE, Bryson), :mod:`~acs.design.kalman` (steady-state
 estimator), :mod:`~acs.design.pbh` (uncontrollable/unobservable modes, named),
 :mod:`~acs.design.lqg`, :mod:`~acs.design.mpc_qp` and :mod:`~acs.design.mpc` (OSQP),
-:mod:`~acs.design.spec`, :mod:`~acs.design.design`, :mod:`~acs.design.summary`.
+:mod:`~acs.design.spec`, :mod:`~acs.design.controller_design`, :mod:`~acs.design.summary`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import importlib
 from typing import Any
 
 _EXPORTS = {
-    "ControllerDesign": "design",
-    "design": "design",
+    "ControllerDesign": "controller_design",
+    "design": "controller_design",
     "DesignError": "errors",
     "FilterChain": "filters",
     "LowPass": "filters",
@@ -34,9 +34,9 @@ _EXPORTS = {
     "LqrWeights": "lqg",
     "design_regulator": "lqg",
     "lqg_compensator": "lqg",
-    "bryson": "lqr",
-    "dlqr": "lqr",
-    "lqr": "lqr",
+    "bryson": "riccati",
+    "dlqr": "riccati",
+    "lqr": "riccati",
     "MpcController": "mpc",
     "MpcSettings": "mpc",
     "design_mpc": "mpc",

@@ -309,7 +309,7 @@ class Notch:
             np.arctan2(2 * self.zeta_z * w0 * w, re) - np.arctan2(2 * self.zeta_p * w0 * w, re)
         )
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "type": "notch",
             "label": self.label,
@@ -345,7 +345,7 @@ class LowPass:
     def response(self, freq_hz: ArrayLike) -> ComplexArray:
         return self.biquad().response(freq_hz)
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {"type": "low_pass", "label": self.label, "freq_hz": self.freq_hz, "zeta": self.zeta}
 
 
@@ -410,7 +410,7 @@ class FilterChain:
         return ct.ss(A, B, C, D, dt=0 if dt is None else dt, name=name)
 
     def as_list(self) -> list[dict[str, object]]:
-        return [s.as_dict() for s in self.sections]
+        return [s.to_dict() for s in self.sections]
 
 
 def series(

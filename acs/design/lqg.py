@@ -33,8 +33,8 @@ from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
 from acs.design.kalman import Estimator
-from acs.design.lqr import LqrResult, dlqr
 from acs.design.plant import ALPHA_REF, OMEGA, THETA, TORQUE, DesignPlant, SampledPlant
+from acs.design.riccati import LqrResult, dlqr
 
 FloatArray = NDArray[np.float64]
 

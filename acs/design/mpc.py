@@ -42,7 +42,6 @@ from numpy.typing import NDArray
 from acs.design.errors import DesignError
 from acs.design.kalman import Estimator
 from acs.design.lqg import LqrWeights, compensator, theta_selector, weights
-from acs.design.lqr import dlqr
 from acs.design.mpc_qp import (
     CondensedQp,
     MpcModel,
@@ -52,6 +51,7 @@ from acs.design.mpc_qp import (
     build_qp,
 )
 from acs.design.plant import OMEGA, DesignPlant, SampledPlant
+from acs.design.riccati import dlqr
 from acs.verify.controller import (
     ALPHA_REF_NAMES,
     OMEGA_REF_NAMES,

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from acs.design.lqr import damping_of
+from acs.design.riccati import damping_of
 
 __all__ = ["Loss", "ModeLoss", "pbh_losses", "sampled_losses"]
 
@@ -55,7 +55,7 @@ class ModeLoss:
             f"{st}): " + ", ".join(self.states)
         )
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "kind": self.kind.value,
             "freq_hz": self.freq_hz,

@@ -176,7 +176,7 @@ class ModeTreatment:
     peak_db: float  #: the same with the final filter chains
     action: ModeAction
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "mode": self.mode + 1,
             "axis": "xyz"[self.axis],

@@ -3,9 +3,10 @@
 A :class:`DesignSpec` names the model, the truncation and operating point, sampling and
 delay, actuators and sensors, the controller family and its parameters, the requirements
 the design must meet and the verification scenarios. It is produced by
-:mod:`acs.io.design_file` and consumed by :func:`acs.design.design.design`. Requirements are
-stored as data (:class:`Requirement`); evaluating them is the analysis package's job
-(margins, flexible-mode attenuation) and the verification package's (time-domain metrics).
+:mod:`acs.io.design_file` and consumed by :func:`acs.design.controller_design.design`.
+Requirements are stored as data (:class:`Requirement`); evaluating them is the analysis
+package's job (margins, flexible-mode attenuation) and the verification package's
+(time-domain metrics).
 """
 
 from __future__ import annotations
@@ -233,7 +234,7 @@ class Requirement:
     def sense(self) -> str:
         return self.quantity.sense
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "id": self.id,
             "quantity": self.quantity.key,
@@ -293,7 +294,7 @@ class DesignSpec:
 
     def build_controller(self, sc: Spacecraft) -> Controller:
         """A fresh controller for one simulation (the design is computed once per model)."""
-        from acs.design.design import design
+        from acs.design.controller_design import design
 
         key = id(sc)
         if key not in self._cache:

@@ -1,4 +1,6 @@
-"""Machine-readable summary of a :class:`~acs.design.design.ControllerDesign` (plain data).
+"""Machine-readable summary of a designed controller (plain data).
+
+The designed controller: :class:`~acs.design.controller_design.ControllerDesign`.
 
 ``design_summary(d)`` returns a JSON-able ``dict``: the design's inputs (model, operating
 point, truncation, sampling), the coupled modes of the design plant, the family-specific
@@ -16,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from acs.design.design import ControllerDesign, PdNotchDetails, pole_table
+from acs.design.controller_design import ControllerDesign, PdNotchDetails, pole_table
 from acs.design.filters import FilterChain
 from acs.design.lqg import Regulator
 from acs.design.mpc import MpcDesign
@@ -51,7 +53,7 @@ def design_summary(d: ControllerDesign) -> dict[str, Any]:
             "delay_s": d.sampled.delay,
             "delay_samples": d.sampled.delay / d.dt,
         },
-        "truncation": [r.as_dict() for r in d.truncation],
+        "truncation": [r.to_dict() for r in d.truncation],
         "plant": {
             "n_states": d.plant.n,
             "inertia_kgm2": d.plant.J.tolist(),
@@ -82,8 +84,8 @@ def design_summary(d: ControllerDesign) -> dict[str, Any]:
                 :12
             ],
         },
-        "losses": [loss.as_dict() for loss in d.losses],
-        "requirements": [r.as_dict() for r in spec.requirements],
+        "losses": [loss.to_dict() for loss in d.losses],
+        "requirements": [r.to_dict() for r in spec.requirements],
         "scenarios": [{"path": str(p), "exists": p.is_file()} for p in spec.scenarios],
         "warnings": list(d.warnings),
     }
@@ -107,7 +109,7 @@ def _pd(det: PdNotchDetails, dt: float) -> dict[str, Any]:
         chain: FilterChain = c.filters[ax]
         sections = []
         for s in chain.sections:
-            row = s.as_dict()
+            row = s.to_dict()
             ph = float(np.angle(s.biquad().discretise(dt).response(np.array([fc]))[0], deg=True))
             row["phase_at_crossover_deg"] = ph
             sections.append({k: (_num(v) if isinstance(v, float) else v) for k, v in row.items()})
@@ -132,7 +134,7 @@ def _pd(det: PdNotchDetails, dt: float) -> dict[str, Any]:
         "integral_ratio": g.integral_ratio,
         "feedforward": c.J_ff is not None,
         "axes": axes,
-        "modes": [t.as_dict() for t in det.placement.treatments] if det.placement else [],
+        "modes": [t.to_dict() for t in det.placement.treatments] if det.placement else [],
         "rounds": det.rounds,
     }
 

@@ -1,7 +1,8 @@
 """Quaternion helpers (numpy, vectorised over leading axes).
 
 Conventions (as in :mod:`acs.model.nonlinear`; shared by the plant, the I/O and the
-verification engine): unit quaternions scalar first, ``q_IB`` maps bus components to inertial ones, ``v_I = C(q_IB) v_B``; composition
+verification engine): unit quaternions scalar first, ``q_IB`` maps bus components to
+inertial ones, ``v_I = C(q_IB) v_B``; composition
 ``q_IC = q_IB (x) q_BC``. Rotation vectors are ``angle * axis``.
 """
 

@@ -37,7 +37,7 @@ class CantileverTable:
     mass: float
     complete: bool
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "appendage": self.appendage,
             "mass_kg": self.mass,
@@ -81,7 +81,7 @@ class SystemModes:
     energy_fractions: dict[str, FloatArray]  # group name -> (m,)
     shapes: FloatArray  # (nz, m) mass-normalised
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "modes": [
                 {

@@ -83,7 +83,7 @@ class TruncationReport:
     residual_mass_r: FloatArray  # (3,) kg m^2
     note: str = ""
 
-    def as_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {
             "appendage": self.appendage,
             "rule": None if self.rule is None else f"{self.rule.kind.value}={self.rule.value:g}",

@@ -54,10 +54,10 @@ def review_document(
         "checks": to_builtin(review.checks),
         "margins": to_builtin(review_values(review).values),
         "sampling": {"rate_hz": 1.0 / d.dt, "delay_s": spec.sampling.delay},
-        "truncation": to_builtin([r.as_dict() for r in d.truncation]),
-        "analysis": review.analysis.as_dict(),
+        "truncation": to_builtin([r.to_dict() for r in d.truncation]),
+        "analysis": review.analysis.to_dict(),
         "flexible": {str(k): to_builtin(v) for k, v in review.flexible.items()},
-        "full_model": None if review.full is None else review.full.as_dict(),
+        "full_model": None if review.full is None else review.full.to_dict(),
         "hinge_sweep": sweep,
         "dispersion_sweep": None
         if review.dispersion is None

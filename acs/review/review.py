@@ -49,7 +49,7 @@ from acs.analysis import (
     time_response,
 )
 from acs.analysis.results import Result
-from acs.design.design import ControllerDesign, design
+from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec, Quantity
 from acs.errors import AcsInputError
 from acs.model.attitude import IDENTITY, from_rotvec
@@ -182,14 +182,20 @@ class DesignReview:
         return out
 
 
-def _loop(
+def design_loop(
     d: ControllerDesign,
-    plant,  # noqa: ANN001
+    plant=None,  # noqa: ANN001
     shares: tuple[tuple[float, float, float], ...] = (),
 ) -> FeedbackLoop:
     """The design's loop on a continuous loop plant (:meth:`ControllerDesign.
-    continuous_loop_plant`): sampled by the loop with the design's computational delay and
-    sensor latency (:meth:`ControllerDesign.loop_delays`), physical modes kept."""
+    continuous_loop_plant`, the design plant when ``plant`` is None, then with its modal
+    dispersion shares): sampled by the loop with the design's computational delay and
+    sensor latency (:meth:`ControllerDesign.loop_delays`), physical modes kept.
+
+    ``shares``: the Rayleigh shares of ``plant``'s modes (:meth:`DesignPlant.
+    dispersion_shares`) for the flexible-mode dispersion; empty: dispersion not known."""
+    if plant is None:
+        plant, shares = d.continuous_loop_plant(), d.plant.dispersion_shares()
     delay, latency = d.loop_delays()
     return FeedbackLoop(
         plant,
@@ -200,6 +206,20 @@ def _loop(
         mode_shares=shares,
         name=d.spec.name,
     )
+
+
+def _analyse_nominal(loop: FeedbackLoop, dispersion: float) -> LoopAnalysis:
+    return analyse_loop(
+        loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=dispersion))
+    )
+
+
+def analyse_design(d: ControllerDesign) -> LoopAnalysis:
+    """The design's nominal loop analysis, as the review computes it: the loop of
+    :func:`design_loop` on the truncated continuous design plant, margins at the plant input
+    and output, flexible modes under the first dispersion of the design's requirements
+    (+-20 % when none says otherwise)."""
+    return _analyse_nominal(design_loop(d), _dispersions(d.spec)[0])
 
 
 def _dispersions(spec: DesignSpec) -> list[float]:
@@ -313,11 +333,9 @@ def review_design(
     spec.remember_design(sc, d)  # the flights' controllers reuse this design
     mark("design", 0.1)
     plant = d.continuous_loop_plant()
-    loop = _loop(d, plant, d.plant.dispersion_shares())
+    loop = design_loop(d, plant, d.plant.dispersion_shares())
     disp = _dispersions(spec)
-    a = analyse_loop(
-        loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=disp[0]))
-    )
+    a = _analyse_nominal(loop, disp[0])
     flexible: dict[float, tuple[ModeStabilisation, ...]] = {}
     if a.stability.stable and a.flexible is not None:
         flexible[disp[0]] = a.flexible
@@ -328,7 +346,7 @@ def review_design(
     full = None
     if s.full_model:
         full = analyse_loop(
-            _loop(d, d.continuous_loop_plant_at(sc, full=True)),
+            design_loop(d, d.continuous_loop_plant_at(sc, full=True)),
             settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
         )
         checks.append(_stability("stable-full-model", "full linear model", full))
@@ -344,7 +362,7 @@ def review_design(
         # every hinge at the same angle: the arrays of one drive axis turn together
 
         def build(angle: float) -> FeedbackLoop:
-            return _loop(
+            return design_loop(
                 d, d.continuous_loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle))
             )
 
@@ -361,7 +379,7 @@ def review_design(
 
         def build_dispersed(freq_scale: float, zeta_scale: float) -> FeedbackLoop:
             moved = dispersed(sc, freq_scale=freq_scale, zeta_scale=zeta_scale)
-            return _loop(d, d.continuous_loop_plant_at(moved))
+            return design_loop(d, d.continuous_loop_plant_at(moved))
 
         dispersion = margin_sweep(
             build_dispersed,

@@ -32,8 +32,8 @@ def test_export_conventions():
         pair=(-np.inf, np.nan),
         data=np.arange(3.0),
     )
-    assert d.as_dict() == {"gm": "inf", "pole": [-1.0, 2.0], "at": "output", "pair": ["-inf", None]}
-    assert d.as_dict(arrays=True)["data"] == [0.0, 1.0, 2.0]
+    assert d.to_dict() == {"gm": "inf", "pole": [-1.0, 2.0], "at": "output", "pair": ["-inf", None]}
+    assert d.to_dict(arrays=True)["data"] == [0.0, 1.0, 2.0]
     doc = json.loads(d.to_json())
     assert doc["schema"] == "acs.analysis/1" and doc["kind"] == "Demo"
     assert to_builtin(np.float32(1.5)) == 1.5 and to_builtin(np.int64(3)) == 3

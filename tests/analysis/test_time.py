@@ -38,7 +38,7 @@ def test_comparison_and_validation():
     lin = step_response(rigid_pd(), reference="theta_x", duration=10.0)
     ext = time_response(lin.t, lin.y * 1.01, names=lin.names, label="nonlinear")
     cmp = StepComparison(title="0.1 deg step", responses=(lin, ext))
-    assert cmp.as_dict()["responses"][1] == {"label": "nonlinear", "names": list(lin.names)}
+    assert cmp.to_dict()["responses"][1] == {"label": "nonlinear", "names": list(lin.names)}
     with pytest.raises(AcsInputError, match="at least one"):
         StepComparison(title="x", responses=())
     with pytest.raises(AcsInputError, match="increasing"):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from acs.cli.main import main
-from acs.design.design import design
+from acs.design.controller_design import design
 from acs.design.errors import DesignError
 from acs.design.spec import ControllerFamily, Quantity
 from acs.design.summary import design_summary, text_lines

@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg as sla
 
 from acs.design.errors import DesignError
-from acs.design.lqr import bryson, check_weight, dlqr, is_stable, lqr
+from acs.design.riccati import bryson, check_weight, dlqr, is_stable, lqr
 
 
 @pytest.mark.parametrize(

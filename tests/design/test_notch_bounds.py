@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pytest
 
-from acs.design.design import design
+from acs.design.controller_design import design
 from acs.design.errors import DesignError
 from acs.design.filters import FilterChain, Notch, butterworth_rolloff
 from acs.design.pid import PdGains, rigid_margins

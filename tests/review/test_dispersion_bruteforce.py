@@ -20,10 +20,10 @@ import pytest
 from acs.analysis import LoopPoint, ModeUncertainty, dispersed, flexible_modes
 from acs.analysis.flexible import dispersed_mode
 from acs.analysis.loop import loop_at_a_time
-from acs.design.design import design
+from acs.design.controller_design import design
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
-from acs.review.review import _loop
+from acs.review.review import design_loop
 
 ROOT = Path(__file__).resolve().parents[2]
 WINDOW = 0.1  # the analysis' scanned window (ModeUncertainty.window)
@@ -43,13 +43,13 @@ def _brute_force(name: str, zeta_scale: float, n: int) -> tuple[dict, dict]:
     spec = load_design(ROOT / "designs" / f"{name}.toml")
     sc = load_model(spec.model_path)
     d = design(spec, sc)
-    loop = _loop(d, d.continuous_loop_plant(), d.plant.dispersion_shares())
+    loop = design_loop(d, d.continuous_loop_plant(), d.plant.dispersion_shares())
     modes = loop.modes()
     unc = ModeUncertainty(zeta_scale=(zeta_scale, zeta_scale), n_zeta=1)
     acs = {r.mode.name: r for r in flexible_modes(loop, uncertainty=unc)}
     worst: dict[str, float] = {m.name: -np.inf for m in modes}
     for k in np.linspace(0.8, 1.2, n):
-        lp = _loop(
+        lp = design_loop(
             d, d.continuous_loop_plant_at(dispersed(sc, freq_scale=k, zeta_scale=zeta_scale))
         )
         moved = lp.modes()

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from acs.analysis import ModeUncertainty, flexible_modes
-from acs.design.design import design
+from acs.design.controller_design import design
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
-from acs.review.review import _loop
+from acs.review.review import design_loop
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ["seed_pd_notch", "seed_lqg", "seed_mpc", "two_wing_pd_notch"]
@@ -37,7 +37,7 @@ def test_rows_are_physical_modes(name: str, tmp_path: Path) -> None:
     spec = _spec(name, tmp_path)
     sc = load_model(spec.model_path)
     d = design(spec, sc)
-    loop = _loop(d, d.continuous_loop_plant(), d.plant.dispersion_shares())
+    loop = design_loop(d, d.continuous_loop_plant(), d.plant.dispersion_shares())
     rows = flexible_modes(loop, uncertainty=ModeUncertainty(n_freq=1, n_zeta=1))
     lam = np.linalg.eigvals(d.plant.A)  # the oracle: eigenvalues of the continuous plant
     lam = lam[lam.imag > 0]

@@ -38,7 +38,6 @@ from acs.design.lqg import (
     lqg_compensator,
     theta_selector,
 )
-from acs.design.lqr import damping_of
 from acs.design.mpc import MpcController, MpcDesign, design_mpc
 from acs.design.pbh import ModeLoss, sampled_losses
 from acs.design.pid import (
@@ -51,6 +50,7 @@ from acs.design.pid import (
 )
 from acs.design.placement import NotchPlacement, place_notches
 from acs.design.plant import TORQUE, DesignPlant, SampledPlant, design_plant, sample
+from acs.design.riccati import damping_of
 from acs.design.spec import (
     ControllerFamily,
     Decoupling,
