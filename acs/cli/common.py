@@ -7,12 +7,14 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from acs.errors import AcsInputError
-from acs.model.plant import Truncation
-from acs.model.truncation import TruncationRule
+
+if TYPE_CHECKING:
+    from acs.model.plant import Truncation
 
 
 def add_truncation_args(p: argparse.ArgumentParser) -> None:
@@ -29,6 +31,9 @@ def add_truncation_args(p: argparse.ArgumentParser) -> None:
 def parse_truncation(items: list[str]) -> Truncation | None:
     if not items:
         return None
+    from acs.model.plant import Truncation  # casadi/control: only when a command runs
+    from acs.model.truncation import TruncationRule
+
     default = None
     per: dict[str, TruncationRule] = {}
     for item in items:

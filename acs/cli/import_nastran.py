@@ -13,8 +13,7 @@ import json
 from pathlib import Path
 
 from acs.errors import AcsInputError
-from acs.io.nastran import ImportOptions, UnitSystem, import_nastran, write_interface_json
-from acs.io.nodal import write_nodal_npz
+from acs.io.nastran.options import UnitSystem
 
 NAME = "import-nastran"
 HELP = "import appendage modes from Nastran SOL 103 output (f06, pch, op2 + bulk data)"
@@ -59,6 +58,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from acs.io.nastran import ImportOptions, import_nastran, write_interface_json
+    from acs.io.nodal import write_nodal_npz
+
     units = None if args.units is None else UnitSystem.parse(args.units, where="--units")
     extra = {} if args.zeta is None else {"zeta": args.zeta}
     options = ImportOptions(

@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 from acs.cli.common import (
     add_truncation_args,
@@ -20,10 +19,7 @@ from acs.cli.common import (
     parse_truncation,
     print_json,
 )
-from acs.io.model_file import load_model
-from acs.model.linearise import Method, Reference
-from acs.model.nonlinear import Formulation
-from acs.model.plant import linear_model
+from acs.model.options import Formulation, Method, Reference
 
 NAME = "linearise"
 HELP = "linearise the plant at an operating point and write the state-space model"
@@ -67,6 +63,11 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import scipy.io  # heavy imports only when the command runs (``acs --help`` stays fast)
+
+    from acs.io.model_file import load_model
+    from acs.model.plant import linear_model
+
     out = output_path(args.out, force=args.force, suffixes=(".npz",))
     mat = output_path(str(out.with_suffix(".mat")), force=args.force, suffixes=(".mat",))
     sc = load_model(Path(args.model))

@@ -6,11 +6,6 @@ import argparse
 from pathlib import Path
 
 from acs.cli.common import add_truncation_args, parse_hinge_angles, parse_truncation, print_json
-from acs.io.model_file import load_model
-from acs.model.linearise import Reference
-from acs.model.modes import cantilever_table, system_modes
-from acs.model.nonlinear import plant_parts
-from acs.model.plant import linear_model
 
 NAME = "modes"
 HELP = "appendage (cantilever) and coupled system mode tables"
@@ -24,6 +19,13 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # heavy imports only when the command runs (``acs --help`` stays fast)
+    from acs.io.model_file import load_model
+    from acs.model.linearise import Reference
+    from acs.model.modes import cantilever_table, system_modes
+    from acs.model.nonlinear import plant_parts
+    from acs.model.plant import linear_model
+
     sc = load_model(Path(args.model))
     tables = [cantilever_table(p.spec.name, p.inv) for p in plant_parts(sc)]
     lin, reports = linear_model(

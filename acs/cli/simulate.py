@@ -9,9 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from acs.cli.common import ProgressBar, output_path, print_json
-from acs.io.model_file import load_model
-from acs.io.openloop_file import load_openloop
-from acs.sim.open_loop import simulate_open_loop
 
 NAME = "simulate"
 HELP = "open-loop nonlinear simulation with piecewise-constant inputs (CSV output)"
@@ -32,6 +29,11 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # heavy imports only when the command runs (``acs --help`` stays fast)
+    from acs.io.model_file import load_model
+    from acs.io.openloop_file import load_openloop
+    from acs.sim.open_loop import simulate_open_loop
+
     out = output_path(args.out, force=args.force, suffixes=(".csv",))
     sc = load_model(Path(args.model))
     plant, run_ = load_openloop(Path(args.scenario)).build(sc)

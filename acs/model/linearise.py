@@ -22,7 +22,6 @@ relative to it, both in bus axes.
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -33,17 +32,8 @@ from acs.errors import ModelError
 from acs.model.attitude import from_dcm
 from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
+from acs.model.options import Method, Reference
 from acs.model.spec import FloatArray, skew
-
-
-class Reference(enum.Enum):
-    INERTIAL = "inertial"
-    LVLH = "lvlh"
-
-
-class Method(enum.Enum):
-    AD = "ad"  #: Jacobian of the nonlinear model (casadi automatic differentiation)
-    ANALYTIC = "analytic"  #: spec §5 in numpy
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -32,7 +32,6 @@ torque ``r x F``).
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import casadi as ca
@@ -40,6 +39,7 @@ import numpy as np
 
 from acs.errors import ModelError
 from acs.model.invariants import ModalInvariants, check_mass_orthogonal, invariants
+from acs.model.options import Formulation
 from acs.model.spec import Appendage, Spacecraft
 from acs.model.speed_terms import (
     AppendageConstants,
@@ -84,13 +84,6 @@ class WheelSet:
     def spin_inertia_matrix(self) -> np.ndarray:
         """``sum J_i a_i a_i^T`` (bus axes)."""
         return (self.axes * self.J_spin) @ self.axes.T
-
-
-class Formulation(enum.Enum):
-    """Which reference point the reduced equations use (spec §4)."""
-
-    EXACT = "exact"  #: translation eliminated exactly about the system centre of mass
-    SMALL_MASS = "small_mass"  #: appendage masses small: everything about the bus CoM
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,57 @@
+"""``acs --help`` and every ``acs COMMAND --help`` build the parser without the numerical stack.
+
+Each check runs in a fresh interpreter (a subprocess), so modules imported by other tests
+cannot hide an eager import. This is a structural check, not a wall-time gate: the
+start-up times themselves are measured by ``tests/benchmarks/bench_startup.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from acs.cli.main import COMMANDS
+
+#: The packages whose import dominates start-up (seconds of CPU each, see the benchmark).
+HEAVY = ("casadi", "control", "scipy", "matplotlib", "osqp")
+
+_PROBE = """
+import contextlib, io, json, sys
+from acs.cli.main import main
+with contextlib.redirect_stdout(io.StringIO()) as out:
+    code = main({argv!r})
+heavy = sorted(m for m in sys.modules if m.split('.')[0] in {heavy!r})
+print(json.dumps({{"code": code, "heavy": heavy, "help": len(out.getvalue())}}))
+"""
+
+
+def _probe(argv: list[str]) -> dict[str, object]:
+    src = _PROBE.format(argv=argv, heavy=HEAVY)
+    done = subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_top_level_help_imports_no_heavy_package() -> None:
+    res = _probe(["--help"])
+    assert res["code"] == 0
+    assert res["help"] > 0  # the help text was printed (the probe is not vacuous)
+    assert res["heavy"] == []
+
+
+@pytest.mark.parametrize("command", [c.replace("_", "-") for c in COMMANDS])
+def test_command_help_imports_no_heavy_package(command: str) -> None:
+    res = _probe([command, "--help"])
+    assert res["code"] == 0
+    assert res["help"] > 0
+    assert res["heavy"] == []
+
+
+def test_probe_sees_heavy_imports_when_a_command_runs(tmp_path) -> None:  # noqa: ANN001
+    """The probe can fail: running ``acs modes`` imports casadi and control (then stops on
+    the missing model file, exit 2)."""
+    res = _probe(["modes", str(tmp_path / "missing.toml")])
+    assert res["code"] == 2
+    assert {"casadi", "control"} <= {m.split(".")[0] for m in res["heavy"]}
