@@ -6,18 +6,40 @@ compiled with the system C compiler, and cached under ``$ACS_CACHE_DIR`` (defaul
 ``~/.cache/acs``) keyed by the SHA-256 of the generated source, so a given model compiles
 once per machine. Without a working compiler the function is used uncompiled (same results,
 slower) and :func:`compile_function` says so in its second return value.
+
+Compilation must pay for itself (docs/performance.md):
+
+* a source above ``ACS_COMPILE_MAX_MB`` (default :data:`DEFAULT_MAX_SOURCE_MB`) is not
+  compiled: ``gcc -O2`` needs about 8 CPU-s per MB of casadi source and GBs of memory, more
+  than the runs it would serve;
+* the compiler runs in its own process group with a time limit growing with the source size
+  (``ACS_COMPILE_TIMEOUT_S`` overrides it); on timeout or interrupt the whole group is
+  killed, so no ``cc1`` is left running;
+* a failure (timeout, compiler error) is reported as a :class:`CompileWarning` and
+  remembered in the cache (``<name>_<key>.failed.json``): later runs use the virtual machine
+  at once instead of paying the compiler again. It is retried when the compiler or a larger
+  time limit is given, or with ``ACS_COMPILE_RETRY=1``; deleting the file also retries.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import json
+import math
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
+import time
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
+
+from acs.errors import AcsInputError
 
 
 def cache_dir() -> Path:
@@ -79,35 +101,181 @@ def vector_opt() -> str:
     return flags
 
 
-def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, bool]:
-    """Return ``(compiled_or_original, compiled?)`` for a casadi ``Function``; ``opt``: the
-    compiler flags (space separated)."""
-    cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
-    if cc is None or os.environ.get("ACS_NO_COMPILE"):
-        return f, False
+class CompileWarning(UserWarning):
+    """A casadi function runs in the virtual machine because compiling it did not pay or
+    failed (results identical, slower)."""
+
+
+#: Largest generated C source compiled by default (MB; ``ACS_COMPILE_MAX_MB`` overrides).
+DEFAULT_MAX_SOURCE_MB = 8.0
+#: Compiler time limit: ``base + per_mb * size``, capped (``ACS_COMPILE_TIMEOUT_S``
+#: overrides). Generous against the ~8 CPU-s/MB of ``-O2`` on a loaded 2-core machine.
+TIMEOUT_BASE_S, TIMEOUT_PER_MB_S, TIMEOUT_MAX_S = 60.0, 30.0, 600.0
+
+
+def _env_float(name: str, default: float) -> float:
+    raw = os.environ.get(name)
+    if raw is None or raw.strip() == "":
+        return default
+    try:
+        value = float(raw)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value <= 0:
+        raise AcsInputError(f"environment variable {name} must be a number > 0, got {raw!r}")
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompileLimits:
+    """When to compile. ``max_source_bytes``: larger sources stay in the virtual machine;
+    ``timeout_s``: the compiler's wall-time limit for this source (s)."""
+
+    max_source_bytes: int
+    timeout_s: float
+
+    @classmethod
+    def for_source(cls, n_bytes: int) -> CompileLimits:
+        """The limits for a source of ``n_bytes`` from the environment or the defaults."""
+        max_mb = _env_float("ACS_COMPILE_MAX_MB", DEFAULT_MAX_SOURCE_MB)
+        auto = min(TIMEOUT_MAX_S, TIMEOUT_BASE_S + TIMEOUT_PER_MB_S * n_bytes / 1e6)
+        timeout = _env_float("ACS_COMPILE_TIMEOUT_S", auto)
+        return cls(max_source_bytes=int(max_mb * 1e6), timeout_s=timeout)
+
+
+def run_compiler(cmd: list[str], *, timeout_s: float) -> str | None:
+    """Run ``cmd`` in its own process group; ``None`` on success, else the reason.
+
+    On timeout (or an interrupt) the whole group is killed with SIGKILL: the compiler
+    driver's children (``cc1``, ``as``) die with it instead of running on orphaned."""
+    proc = subprocess.Popen(
+        cmd,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,  # its own session and process group (pgid = proc.pid)
+    )
+    try:
+        out, _ = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return f"timed out after {timeout_s:g} s"
+    finally:
+        _kill_group(proc)
+    if proc.returncode != 0:
+        tail = out.decode(errors="replace").strip().splitlines()[-3:]
+        return f"exit status {proc.returncode}" + (f": {' | '.join(tail)}" if tail else "")
+    return None
+
+
+def _kill_group(proc: subprocess.Popen[bytes]) -> None:
+    """While the compiler is unfinished (timeout, interrupt), kill its whole process group,
+    then reap it. Once it has been reaped its pid may be reused, so it is not signalled."""
+    if proc.returncode is None:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        with contextlib.suppress(subprocess.TimeoutExpired, OSError, ValueError):
+            proc.communicate(timeout=10.0)
+
+
+def _remembered_failure(marker: Path, *, cc: str, timeout_s: float) -> str | None:
+    """The remembered failure's reason when it still applies (same compiler, a time limit
+    no larger than the one that failed, no ``ACS_COMPILE_RETRY``), else ``None``."""
+    if os.environ.get("ACS_COMPILE_RETRY") or not marker.exists():
+        return None
+    try:
+        rec = json.loads(marker.read_text())
+        same_cc = rec["compiler"] == cc
+        timed_out = bool(rec["timed_out"])
+        limit = float(rec["timeout_s"])
+        reason = str(rec["reason"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None  # unreadable record: try again (it is rewritten on failure)
+    if not same_cc or (timed_out and timeout_s > limit):
+        return None
+    return reason
+
+
+def _remember_failure(marker: Path, **record: object) -> None:
+    """Write the failure record atomically (a concurrent reader sees all or nothing)."""
+    with contextlib.suppress(OSError):
+        marker.parent.mkdir(parents=True, exist_ok=True)
+        tmp = marker.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(record, indent=1))
+        os.replace(tmp, marker)
+
+
+def _warn(msg: str) -> None:
+    warnings.warn(msg, CompileWarning, stacklevel=3)
+
+
+def _generate(f: ca.Function) -> bytes:
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator(f"{f.name()}.c", {"with_header": False})
         cg.add(f)
-        src_path = Path(tmp) / f"{f.name()}.c"
         cg.generate(str(Path(tmp)) + os.sep)
-        src = _patch_source(src_path.read_text()).encode()
+        return _patch_source((Path(tmp) / f"{f.name()}.c").read_text()).encode()
+
+
+def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, bool]:
+    """Return ``(compiled_or_original, compiled?)`` for a casadi ``Function``; ``opt``: the
+    compiler flags (space separated).
+
+    Not compiled (the original returned, with a :class:`CompileWarning` except for the first
+    two cases): no compiler on ``PATH``/``$CC``; ``ACS_NO_COMPILE`` set; a source larger than
+    :attr:`CompileLimits.max_source_bytes`; a compiler failure or timeout (remembered in the
+    cache, see the module notes)."""
+    cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+    if cc is None or os.environ.get("ACS_NO_COMPILE"):
+        return f, False
+    src = _generate(f)
     key = hashlib.sha256(src + opt.encode()).hexdigest()[:24]
     out_dir = cache_dir()
     so = out_dir / f"{f.name()}_{key}.so"
-    if not so.exists():
-        try:
-            out_dir.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory() as tmp:
-                c_file = Path(tmp) / "f.c"
-                c_file.write_bytes(src)
-                tmp_so = Path(tmp) / "f.so"
-                subprocess.run(
-                    [cc, *opt.split(), "-fPIC", "-shared", str(c_file), "-o", str(tmp_so), "-lm"],
-                    check=True,
-                    capture_output=True,
-                    timeout=600,
-                )
+    if so.exists():
+        return ca.external(f.name(), str(so)), True
+    size_mb = len(src) / 1e6
+    limits = CompileLimits.for_source(len(src))
+    if len(src) > limits.max_source_bytes:
+        _warn(
+            f"{f.name()}: C source {size_mb:.1f} MB exceeds ACS_COMPILE_MAX_MB = "
+            f"{limits.max_source_bytes / 1e6:g} MB; not compiled, running in casadi's virtual "
+            "machine (same results, slower)"
+        )
+        return f, False
+    marker = out_dir / f"{f.name()}_{key}.failed.json"
+    reason = _remembered_failure(marker, cc=cc, timeout_s=limits.timeout_s)
+    if reason is not None:
+        _warn(
+            f"{f.name()}: compiling failed before ({reason}; {marker}); not retried, running "
+            "in casadi's virtual machine (ACS_COMPILE_RETRY=1 or deleting the file retries)"
+        )
+        return f, False
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory() as tmp:
+            c_file, tmp_so = Path(tmp) / "f.c", Path(tmp) / "f.so"
+            c_file.write_bytes(src)
+            cmd = [cc, *opt.split(), "-fPIC", "-shared", str(c_file), "-o", str(tmp_so), "-lm"]
+            reason = run_compiler(cmd, timeout_s=limits.timeout_s)
+            if reason is None:
                 shutil.move(str(tmp_so), so)  # atomic enough: readers only see complete files
-        except (OSError, subprocess.SubprocessError):
-            return f, False
+    except OSError as exc:
+        reason = f"{type(exc).__name__}: {exc}"
+    if reason is not None:
+        _remember_failure(
+            marker,
+            compiler=cc,
+            opt=opt,
+            reason=reason,
+            timed_out=reason.startswith("timed out"),
+            timeout_s=limits.timeout_s,
+            source_bytes=len(src),
+            when_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        )
+        _warn(
+            f"{f.name()}: compiling {size_mb:.1f} MB of C with {Path(cc).name} failed "
+            f"({reason}); running in casadi's virtual machine (same results, slower); "
+            f"remembered in {marker}, not retried on later runs"
+        )
+        return f, False
     return ca.external(f.name(), str(so)), True
