@@ -12,7 +12,8 @@ Each step (:meth:`MpcController.step`):
 1. measurement update of the estimator (:mod:`acs.design.kalman`) with the measured
    ``theta``, ``omega`` (and hinge angles), giving ``x+``; ``xi0 = (x+, u_prev)``;
 2. the QP vectors (``q``, ``l``, ``u``) for ``xi0``, ``alpha_ref``, ``omega_ref`` and the
-   predicted wheel momentum are updated in the OSQP workspace (the matrices never change);
+   predicted wheel momentum are updated in the OSQP workspace (the matrices never change),
+   only the parts that changed (:mod:`acs.design.mpc_update`);
    the solver is warm-started with the previous solution shifted by one step;
 3. the first command of the plan, ``u_ff + du_0``, clipped to the torque bounds (the
    solver's own tolerance would otherwise allow violations of order ``eps``);
@@ -51,6 +52,7 @@ from acs.design.mpc_qp import (
     StateBounds,
     build_qp,
 )
+from acs.design.mpc_update import QpUpdate
 from acs.design.plant import OMEGA, DesignPlant, SampledPlant
 from acs.verify.controller import (
     ALPHA_REF_NAMES,
@@ -250,6 +252,7 @@ class MpcController(DiscreteController):
         if s.time_limit > 0:
             opts["time_limit"] = s.time_limit
         self._solver.setup(self.qp.P, v0.q, self.qp.A, v0.l, v0.u, **opts)
+        self._update = QpUpdate(self.qp)  # only the vectors that changed go to OSQP
         est = design.estimator
         self._Phi, self._G0, self._G1, self._Ga = est.Phi, est.G0, est.G1, est.Ga
         self._C, self._M = est.C, est.M
@@ -353,8 +356,9 @@ class MpcController(DiscreteController):
     ) -> tuple[FloatArray, MpcStepInfo]:
         qp = self.qp
         try:
-            v = qp.vectors(xi0, alpha, u_ff, omega_ref, self._h)
-            self._solver.update(q=v.q, l=v.l, u=v.u)
+            changes = self._update.changes(xi0, alpha, u_ff, omega_ref, self._h)
+            if changes:
+                self._solver.update(**changes)
             if self._plan is not None:
                 self._solver.warm_start(x=qp.shifted(self._plan))
             res = self._solver.solve(raise_error=False)
@@ -363,6 +367,7 @@ class MpcController(DiscreteController):
             iters, st = int(res.info.iter), float(res.info.solve_time)
             ok = status in _OK and np.all(np.isfinite(res.x))
         except Exception as exc:  # noqa: BLE001 - the loop must never raise
+            self._update.invalidate()  # the solver's vectors are unknown now
             ok, status_txt, iters, st, res = False, f"error: {exc}", 0, 0.0, None
         if ok:
             assert res is not None

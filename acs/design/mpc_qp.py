@@ -152,6 +152,15 @@ class _Common:
         L = np.tril(np.ones((N, N)))
         return np.asarray(-dt * np.kron(L, np.eye(3)), dtype=float)
 
+    def _momentum_band(self, u_ff: FloatArray, h0: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(lo, hi)`` of ``h_i - h_0`` rows: ``|h_0 - i dt u_ff + (rows) du| <= h_max``."""
+        m = self.model
+        N = m.horizon
+        k = np.repeat(np.arange(1, N + 1), 3)
+        o = np.tile(h0, N) - m.dt * k * np.tile(u_ff, N)
+        hmax = np.tile(np.asarray(m.bounds.momentum_max), N)
+        return -hmax - o, hmax - o
+
     def box(self, u_ff: FloatArray) -> tuple[FloatArray, FloatArray]:
         N = self.model.horizon
         T = self.model.torque_max
@@ -228,10 +237,26 @@ class CondensedQp(_Common):
         h0: FloatArray,
     ) -> QpVectors:
         """``q, l, u`` for the current state (module docstring)."""
+        q = np.concatenate([self.Fx @ xi0 + self.Fa @ alpha, self.q_slack])
+        lo, hi = self.bounds(xi0, alpha, u_ff, omega_ref, h0)
+        return QpVectors(q=q, l=lo, u=hi)
+
+    def bounds_depend_on_state(self) -> bool:
+        """Whether ``l, u`` move with ``xi0`` and ``alpha`` (rate bounds), besides ``u_ff``
+        (torque box), ``omega_ref`` (rate) and ``h0`` (momentum)."""
+        return any(name.startswith("rate") for name, _ in self._blocks)
+
+    def bounds(
+        self,
+        xi0: FloatArray,
+        alpha: FloatArray,
+        u_ff: FloatArray,
+        omega_ref: FloatArray,
+        h0: FloatArray,
+    ) -> tuple[FloatArray, FloatArray]:
+        """``l, u`` of the constraint rows (module docstring)."""
         m = self.model
         N = m.horizon
-        # The feedforward is part of Gw (alpha); du is the variable.
-        q = np.concatenate([self.Fx @ xi0 + self.Fa @ alpha, self.q_slack])
         lb, ub = [], []
         for name, nrow in self._blocks:
             if name == "box":
@@ -241,15 +266,12 @@ class CondensedQp(_Common):
                 wmax = np.tile(np.asarray(m.bounds.rate_max), N)
                 lo, hi = _sided(name, -wmax - o, wmax - o)
             elif name.startswith("momentum"):
-                k = np.repeat(np.arange(1, N + 1), 3)
-                o = np.tile(h0, N) - m.dt * k * np.tile(u_ff, N)
-                hmax = np.tile(np.asarray(m.bounds.momentum_max), N)
-                lo, hi = _sided(name, -hmax - o, hmax - o)
+                lo, hi = _sided(name, *self._momentum_band(u_ff, h0))
             else:  # slack >= 0
                 lo, hi = np.zeros(nrow), np.full(nrow, INF)
             lb.append(lo)
             ub.append(hi)
-        return QpVectors(q=q, l=np.concatenate(lb), u=np.concatenate(ub))
+        return np.concatenate(lb), np.concatenate(ub)
 
     def first_input(self, z: FloatArray) -> FloatArray:
         return np.asarray(z[0 : self.model.nu])
@@ -356,9 +378,25 @@ class SparseQp(_Common):
         omega_ref: FloatArray,
         h0: FloatArray,
     ) -> QpVectors:
+        q = np.concatenate([np.zeros(self.nX + self.nU), self.q_slack])
+        lo, hi = self.bounds(xi0, alpha, u_ff, omega_ref, h0)
+        return QpVectors(q=q, l=lo, u=hi)
+
+    def bounds_depend_on_state(self) -> bool:
+        """``l, u`` always move with ``xi0`` (the first dynamics rows); ``q`` never does."""
+        return True
+
+    def bounds(
+        self,
+        xi0: FloatArray,
+        alpha: FloatArray,
+        u_ff: FloatArray,
+        omega_ref: FloatArray,
+        h0: FloatArray,
+    ) -> tuple[FloatArray, FloatArray]:
+        """``l, u`` of the constraint rows (module docstring)."""
         m = self.model
         N = m.horizon
-        q = np.concatenate([np.zeros(self.nX + self.nU), self.q_slack])
         lb, ub = [], []
         for name, nrow in self._blocks:
             if name == "dyn":
@@ -372,15 +410,12 @@ class SparseQp(_Common):
                 wmax = np.tile(np.asarray(m.bounds.rate_max), N)
                 lo, hi = _sided(name, -wmax - o, wmax - o)
             elif name.startswith("momentum"):
-                k = np.repeat(np.arange(1, N + 1), 3)
-                o = np.tile(h0, N) - m.dt * k * np.tile(u_ff, N)
-                hmax = np.tile(np.asarray(m.bounds.momentum_max), N)
-                lo, hi = _sided(name, -hmax - o, hmax - o)
+                lo, hi = _sided(name, *self._momentum_band(u_ff, h0))
             else:
                 lo, hi = np.zeros(nrow), np.full(nrow, INF)
             lb.append(lo)
             ub.append(hi)
-        return QpVectors(q=q, l=np.concatenate(lb), u=np.concatenate(ub))
+        return np.concatenate(lb), np.concatenate(ub)
 
     def first_input(self, z: FloatArray) -> FloatArray:
         return np.asarray(z[self.nX : self.nX + self.model.nu])
