@@ -255,11 +255,15 @@ class MpcController(DiscreteController):
         self._update = QpUpdate(self.qp)  # only the vectors that changed go to OSQP
         est = design.estimator
         self._Phi, self._G0, self._G1, self._Ga = est.Phi, est.G0, est.G1, est.Ga
+        # time update x = Phi x_post + [G0 G1 Ga] (u, u_prev, alpha): one product, not three
+        self._G_all = np.ascontiguousarray(np.hstack([est.G0, est.G1, est.Ga]))
         self._C, self._M = est.C, est.M
         self.measurement_names = est.measurement_names
         self._T = np.asarray(s.torque_max, dtype=float)
         self._log_limit = log_limit
         self._bound_to: tuple[str, ...] | None = None
+        self._ff_key: bytes | None = None
+        self._u_ff = np.zeros(3)
         self.reset()
 
     # -- interface ---------------------------------------------------------------------
@@ -328,11 +332,12 @@ class MpcController(DiscreteController):
         xi0 = x_post[: d.n_plant]
         if d.has_delay:
             xi0 = np.concatenate([xi0, self._u_prev])
-        u_ff = np.clip(d.J_ff @ alpha, -self._T, self._T)
+        alpha = np.asarray(alpha, dtype=float)
+        u_ff = self._feedforward(alpha)
         u, info = self._solve(xi0, alpha, u_ff, omega_ref, t)
         self._record(info)
         # time update with the command issued
-        self._x = self._Phi @ x_post + self._G0 @ u + self._G1 @ self._u_prev + self._Ga @ alpha
+        self._x = self._Phi @ x_post + self._G_all @ np.concatenate((u, self._u_prev, alpha))
         self._u_prev = u
         self._h = self._h - self.dt * u
         return u
@@ -348,8 +353,19 @@ class MpcController(DiscreteController):
         for tests and comparisons with full-state-feedback MPC implementations."""
         a = np.zeros(3) if alpha is None else np.asarray(alpha, dtype=float)
         w = np.zeros(3) if omega_ref is None else np.asarray(omega_ref, dtype=float)
-        u_ff = np.clip(self.design.J_ff @ a, -self._T, self._T)
+        u_ff = self._feedforward(a)
         return self._solve(np.asarray(xi0, dtype=float), a, u_ff, w, 0.0)
+
+    def _clip(self, u: FloatArray) -> FloatArray:
+        """``u`` clipped to the torque bounds (np.clip costs several us on 3 numbers)."""
+        return np.minimum(np.maximum(u, -self._T), self._T)
+
+    def _feedforward(self, alpha: FloatArray) -> FloatArray:
+        """``u_ff = clip(J_ff alpha)``, recomputed only when ``alpha`` changes."""
+        key = alpha.tobytes()
+        if key != self._ff_key:
+            self._ff_key, self._u_ff = key, self._clip(self.design.J_ff @ alpha)
+        return self._u_ff
 
     def _solve(
         self, xi0: FloatArray, alpha: FloatArray, u_ff: FloatArray, omega_ref: FloatArray, t: float
@@ -365,7 +381,7 @@ class MpcController(DiscreteController):
             status = res.info.status_val
             status_txt = str(res.info.status)
             iters, st = int(res.info.iter), float(res.info.solve_time)
-            ok = status in _OK and np.all(np.isfinite(res.x))
+            ok = status in _OK and math.isfinite(float(np.sum(res.x)))  # no inf/nan in x
         except Exception as exc:  # noqa: BLE001 - the loop must never raise
             self._update.invalidate()  # the solver's vectors are unknown now
             ok, status_txt, iters, st, res = False, f"error: {exc}", 0, 0.0, None
@@ -374,7 +390,7 @@ class MpcController(DiscreteController):
             z = np.asarray(res.x, dtype=float)
             self._plan, self._plan_age = z, 0
             slack = qp.slacks(z)
-            u = np.clip(u_ff + qp.first_input(z), -self._T, self._T)
+            u = self._clip(u_ff + qp.first_input(z))
             return u, MpcStepInfo(
                 t=t,
                 status=status_txt,
@@ -394,7 +410,7 @@ class MpcController(DiscreteController):
             self._plan = None
             du = -self.design.K @ xi0 - self.design.K_alpha @ alpha
             how = "explicit gain"
-        u = np.clip(u_ff + du, -self._T, self._T)
+        u = self._clip(u_ff + du)
         return u, MpcStepInfo(
             t=t,
             status=status_txt,
