@@ -15,8 +15,9 @@ import numpy as np
 from acs.errors import AcsInputError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
-from acs.sim.dynamics import plant_dynamics
-from acs.sim.etd import ETDRK4, RelinPolicy
+from acs.sim.dynamics import PlantDynamics, plant_dynamics
+from acs.sim.etd import RelinPolicy
+from acs.verify.integrator import IntervalIntegrator, Segment
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +87,19 @@ class OpenLoopResult:
         return names, data
 
 
+def _moved(
+    x: FloatArray, x_lin: FloatArray, angle_idx: np.ndarray, rate_idx: np.ndarray, p: RelinPolicy
+) -> bool:
+    """The refresh policy of :class:`acs.sim.etd.ETDRK4`: hinge angles or rates moved."""
+    da = np.max(np.abs(x[angle_idx] - x_lin[angle_idx]), initial=0.0)
+    dr = np.max(np.abs(x[rate_idx] - x_lin[rate_idx]), initial=0.0)
+    return bool(da > p.d_angle or dr > p.d_rate)
+
+
+def _normalise(x: FloatArray, quat: slice) -> None:
+    x[quat] /= np.linalg.norm(x[quat])
+
+
 def _inputs_at(run: OpenLoopRun, t: float, nw: int) -> np.ndarray:
     w = np.zeros(nw)
     for seg in run.segments:
@@ -94,11 +108,45 @@ def _inputs_at(run: OpenLoopRun, t: float, nw: int) -> np.ndarray:
     return w
 
 
+#: Output samples are batched into one casadi call until it has about this many steps (an
+#: output step of 40 integrator steps is one call; 1 step per sample gives 32 per call).
+#: Larger calls would waste work: the call is recomputed from a refresh point.
+STEPS_PER_CALL = 32
+#: The step loop is compiled to C (with the right-hand side) only for runs of at least this
+#: many integrator steps; shorter runs call the compiled right-hand side from casadi's
+#: virtual machine (compiling the loop costs tens of seconds once per model and step).
+COMPILE_MIN_STEPS = 400_000
+
+
+def _inputs_per_step(run: OpenLoopRun, t0: float, h: float, n: int, nw: int) -> np.ndarray:
+    """``(n, nw)``: the inputs held over each of ``n`` steps of ``h`` from ``t0``."""
+    t_mid = t0 + (np.arange(n) + 0.5) * h
+    W = np.zeros((n, nw))
+    for seg in run.segments:
+        on = (t_mid >= seg.t_start) & (t_mid < seg.t_end)
+        W[on] += seg.w
+    return W
+
+
+def _engine(dyn: PlantDynamics, *, h: float, n_steps: int, compile: bool) -> IntervalIntegrator:
+    """The closed-loop engine's interval integrator (acs.verify.integrator) over
+    ``n_steps`` steps of ``h``: the ETDRK4 matrices are its inputs (set once per
+    relinearisation), the steps a ``mapaccum`` loop compiled to C with the right-hand side
+    when a compiler is available (acs.sim.compile)."""
+    segments = (Segment(n=n_steps, h=h, which=1),)
+    return IntervalIntegrator(
+        dyn.f, dyn.jac, segments, f_graph=dyn.f_graph, compile=compile and dyn.compiled
+    )
+
+
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
     Segment boundaries must fall on the output grid (they are checked) so that the
-    zero-order hold is exact.
+    zero-order hold is exact. Each casadi call advances several output samples
+    (:data:`STEPS_PER_CALL` steps); the linear part is refreshed at the first output sample
+    where the hinge angles or rates have moved past ``run.policy`` (the rest of that call
+    is recomputed from there), so the refresh points are those of one call per sample.
     """
     L = plant.layout
     n_out = int(round(run.duration / run.output_step))
@@ -116,25 +164,33 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
                     f"(step {run.output_step} s)"
                 )
     dyn = plant_dynamics(plant)
-    integ = ETDRK4(
-        dyn.f,
-        dyn.jac,
-        h=run.output_step / sub,
-        angle_idx=np.arange(L.s.start, L.s.start + L.nh),
-        rate_idx=np.arange(L.u.start, L.u.start + 3 + L.nh),
-        quat_idx=L.quat,
-        policy=run.policy,
-    )
+    h = run.output_step / sub
+    per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
+    integ = _engine(dyn, h=h, n_steps=per_call * sub, compile=n_out * sub >= COMPILE_MIN_STEPS)
+    angle_idx = np.arange(L.s.start, L.s.start + L.nh)
+    rate_idx = np.arange(L.u.start, L.u.start + 3 + L.nh)
     t = np.arange(n_out + 1) * run.output_step
     X = np.empty((n_out + 1, L.nx))
     W = np.empty((n_out + 1, L.nw))
     X[0] = run.x0
-    for k in range(n_out):
-        W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
-        X[k + 1] = integ.advance(X[k], W[k], sub)[:, -1]
+    k = 0
+    while k < n_out:
+        integ.W[:] = _inputs_per_step(run, t[k], h, per_call * sub, L.nw)
+        if integ.x_lin is None or _moved(X[k], integ.x_lin, angle_idx, rate_idx, run.policy):
+            integ.relinearise(X[k], integ.W[0])
+        rows = integ.advance(X[k])[sub - 1 :: sub]  # the output samples of this call
+        n = min(per_call, n_out - k)
+        for j in range(n):
+            X[k + 1 + j] = rows[j]
+            _normalise(X[k + 1 + j], L.quat)
+            if j < n - 1 and _moved(X[k + 1 + j], integ.x_lin, angle_idx, rate_idx, run.policy):
+                n = j + 1  # refresh at this sample: the rest of the call is recomputed
+                break
+        k += n
         if progress is not None:
-            progress(k + 1, n_out)
-    W[n_out] = _inputs_at(run, t[n_out] + 1e-12, L.nw)
+            progress(k, n_out)
+    for k in range(n_out + 1):
+        W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
     E = np.empty(n_out + 1)
     H = np.empty((n_out + 1, 3))
     fe = plant.f_energy.map(n_out + 1)
@@ -160,5 +216,5 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         state_names=tuple(L.state_names()),
         input_names=tuple(L.input_names()),
         n_relinearisations=integ.n_relin,
-        compiled=dyn.compiled,
+        compiled=integ.compiled,
     )
