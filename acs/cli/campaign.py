@@ -1,0 +1,172 @@
+"""``acs campaign FILE [--workers N | --scheduler ADDR] [--samples N] [--resume] [--out DIR]
+[--sample K]``.
+
+Runs a robustness campaign (``docs/campaigns.md``): every sample's loop requirements on the
+relinearised perturbed plant, in-process by default, on a local Dask cluster of ``N`` worker
+processes with ``--workers N``, or on a running cluster with ``--scheduler ADDR``. Rows go
+to ``--out`` (default ``reports/campaigns/<name>``) as they complete; ``--resume`` continues
+an interrupted campaign there. ``--sample K`` re-evaluates sample ``K`` alone and prints
+every requirement row. Then the statistics (``summary.json``) and, when the campaign has a
+``[worst_case]`` table, the worst-case search (``worst_case.json``).
+
+Exit status: 0 done (and every requirement's failure probability within the campaign's
+``max_failure_probability``), 1 a requirement's upper Clopper-Pearson bound exceeds it, 2 bad
+input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+from pathlib import Path
+
+NAME = "campaign"
+HELP = "Monte Carlo / worst-case robustness campaign of a design (in-process or on Dask)"
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("campaign", type=Path, metavar="FILE", help="campaign file (TOML)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster")
+    g.add_argument("--scheduler", metavar="ADDR", help="use a running Dask scheduler")
+    p.add_argument("--samples", type=int, metavar="N", help="override the sample count")
+    p.add_argument("--resume", action="store_true", help="continue the results in --out")
+    p.add_argument("--out", type=Path, metavar="DIR", help="results folder")
+    p.add_argument("--sample", type=int, metavar="K", help="re-evaluate sample K, full output")
+    p.add_argument("--no-progress", action="store_true", help="no progress line")
+
+
+@functools.lru_cache(maxsize=4)
+def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    """``(campaign, evaluator)`` of a campaign file, cached per process (the workers build
+    it once each: read the files, design the controller)."""
+    from dataclasses import replace
+
+    from acs.campaign.evaluate import Evaluator, loop_requirements
+    from acs.design.design import design
+    from acs.io.campaign_file import check_against_design, load_campaign
+    from acs.io.design_file import load_design
+    from acs.io.model_file import load_model
+
+    c = load_campaign(Path(campaign_path))
+    if samples is not None:
+        c = replace(c, samples=samples)
+    spec = load_design(c.design_path)
+    sc = load_model(spec.model_path)
+    check_against_design(c, spec, sc)
+    ev = Evaluator(
+        sc=sc, design=design(spec, sc), requirements=loop_requirements(spec.requirements, c.requirements)
+    )
+    return c, ev
+
+
+def _evaluator_only(campaign_path: str) -> object:
+    return load_evaluator(campaign_path)[1]
+
+
+def _header(c, ev) -> dict:  # noqa: ANN001
+    from acs.io.campaign_results import file_hash
+
+    return {
+        "campaign": c.name,
+        "sampler": c.sampler.value,
+        "seed": c.seed,
+        "samples": c.count,
+        "parameters": list(c.names),
+        "quantities": list(ev.quantities),
+        "sha256": {
+            "campaign": file_hash(c.path),
+            "design": file_hash(c.design_path),
+            "model": file_hash(ev.design.spec.model_path),
+        },
+    }
+
+
+def _one(c, ev, k: int) -> int:  # noqa: ANN001
+    from acs.errors import AcsInputError
+    from acs.review.requirements import format_value
+
+    if not 0 <= k < c.count:
+        raise AcsInputError(f"--sample must be in [0, {c.count - 1}], got {k}")
+    values = dict(zip(c.names, (float(v) for v in c.values(range(k, k + 1))[0]), strict=True))
+    print(f"{c.name}: sample {k}")
+    for n, v in values.items():
+        print(f"  {n} = {v!r}")
+    a, results = ev.results(values)
+    print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
+    for r in results:
+        tag = "PASS" if r.passed else "FAIL"
+        print(f"  [{tag}] {r.id}: {format_value(r.value)} {r.unit} ({r.worst}) {r.message}")
+    return 0 if all(r.passed for r in results) else 1
+
+
+def run(args: argparse.Namespace) -> int:
+    from acs.campaign.engine import Progress, Task, run_samples
+    from acs.campaign.summary import campaign_summary
+    from acs.errors import AcsInputError
+    from acs.io.campaign_results import ResultStore, write_json, write_table
+
+    if args.workers is not None and args.workers < 1:
+        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
+    if args.samples is not None and args.samples < 1:
+        raise AcsInputError(f"--samples must be >= 1, got {args.samples}")
+    path = str(args.campaign.resolve())
+    c, ev = load_evaluator(path, args.samples)
+    if args.sample is not None:
+        return _one(c, ev, args.sample)
+    out = args.out or Path("reports") / "campaigns" / c.name
+    store = ResultStore(out, _header(c, ev), resume=args.resume)
+    todo = [k for k in range(c.count) if k not in store.rows]
+    task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
+    values = c.values()
+    quiet = args.no_progress or not sys.stderr.isatty()
+    bar = Progress(c.count, len(store.rows), lambda s: None if quiet else sys.stderr.write(s))
+
+    def on_row(row: dict) -> None:
+        store.append(row)
+        bar(row)
+
+    try:
+        run_samples(
+            task,
+            [(k, tuple(values[k])) for k in todo],
+            on_row=on_row,
+            workers=args.workers,
+            scheduler=args.scheduler,
+        )
+    finally:
+        store.close()
+        if not quiet:
+            sys.stderr.write("\n")
+    rows = store.sorted_rows()
+    write_table(out, rows, c.names, [q for r in ev.quantities for q in (r, f"{r}.passed")])
+    reqs = [(r.id, r.sense, r.limit) for r in ev.requirements]
+    summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
+    write_json(out / "summary.json", summary)
+    _print_summary(summary)
+    if c.worst_case is not None:
+        from acs.cli.campaign_worst import run_worst_case
+
+        run_worst_case(c, ev, rows, out)
+    print(f"results: {out}")
+    return 1 if summary["passed"] is False else 0
+
+
+def _print_summary(s: dict) -> None:
+    print(f"{s['campaign']}: {s['samples']} samples, {s['errors']} raised")
+    for q in s["requirements"]:
+        sm = q["summary"]
+        lo, hi = q["interval"]
+        verdict = {True: "PASS", False: "FAIL", None: "----"}[q["passed"]]
+        top = ", ".join(f"{p} ({r:+.2f})" for p, r in q["sensitivity"][:2] if r is not None)
+        print(
+            f"  [{verdict}] {q['id']} ({q['sense']} {q['limit']:g}): min {sm['min']}, mean "
+            f"{sm['mean']}, max {sm['max']}; failing {q['failures']}/{s['samples']} "
+            f"(CI {lo:.4f}..{hi:.4f}, upper {q['upper_bound']:.4f}); most influential: {top}"
+        )
+    cl = s["claim"]
+    print(
+        f"  claiming {cl['probability']:.4%} at {cl['confidence']:.0%} confidence needs "
+        f"{cl['samples_needed_zero_failures']} samples without a failure"
+    )
