@@ -88,9 +88,7 @@ class LogUniform:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.low <= self.high:
-            raise AcsInputError(
-                f"log_uniform: need 0 < low <= high, got [{self.low}, {self.high}]"
-            )
+            raise AcsInputError(f"log_uniform: need 0 < low <= high, got [{self.low}, {self.high}]")
 
     def ppf(self, u: FloatArray) -> FloatArray:
         lo, hi = math.log(self.low), math.log(self.high)
@@ -178,7 +176,9 @@ def corner_count(d: int) -> int:
     return 2**d
 
 
-def to_values(dists: tuple[Distribution, ...], u: FloatArray, *, corners: bool = False) -> FloatArray:
+def to_values(
+    dists: tuple[Distribution, ...], u: FloatArray, *, corners: bool = False
+) -> FloatArray:
     """Parameter values of a unit design ``u`` (``(n, d)``): each column through its
     distribution's inverse CDF, or through its bounds for corners (0: low, 1: high)."""
     u = np.atleast_2d(np.asarray(u, float))

@@ -91,8 +91,7 @@ def run_samples(
         client = Client(scheduler)
     try:
         futures = [
-            client.submit(task, k, v, key=f"acs-sample-{k}-{id(task)}", pure=False)
-            for k, v in todo
+            client.submit(task, k, v, key=f"acs-sample-{k}-{id(task)}", pure=False) for k, v in todo
         ]
         for fut in as_completed(futures):
             on_row(fut.result())
@@ -119,9 +118,7 @@ class Progress:
         self.failed += bad
         rate = self.new / max(time.perf_counter() - self.start, 1e-9)
         eta = (self.total - self.done) / rate if rate > 0 else math.inf
-        self.write(
-            f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s"
-        )
+        self.write(f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s")
 
 
 __all__ = ["Progress", "Row", "Task", "run_samples"]

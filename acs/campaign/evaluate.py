@@ -24,8 +24,15 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from acs.analysis import AnalysisSettings, Feedback, FeedbackLoop, LoopPoint, ModeUncertainty
-from acs.analysis import LoopAnalysis, analyse_loop
+from acs.analysis import (
+    AnalysisSettings,
+    Feedback,
+    FeedbackLoop,
+    LoopAnalysis,
+    LoopPoint,
+    ModeUncertainty,
+    analyse_loop,
+)
 from acs.campaign.perturb import (
     actuator_matrix,
     hinge_angles,
@@ -128,8 +135,10 @@ def _hardware(plant: ct.StateSpace, values: Mapping[str, float]) -> ct.StateSpac
     ``S_omega omega`` of the sample (unchanged when it perturbs neither)."""
     A = actuator_matrix(values)
     S_t, S_w = sensor_matrices(values)
-    if np.array_equal(A, np.eye(3)) and np.array_equal(S_t, np.eye(3)) and np.array_equal(
-        S_w, np.eye(3)
+    if (
+        np.array_equal(A, np.eye(3))
+        and np.array_equal(S_t, np.eye(3))
+        and np.array_equal(S_w, np.eye(3))
     ):
         return plant
     B = np.asarray(plant.B, float) @ A

@@ -140,9 +140,7 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> float:
     return math.nan if den == 0.0 else float(ra @ rb) / den
 
 
-def sensitivity(
-    names: Sequence[str], X: np.ndarray, y: Sequence[float]
-) -> list[tuple[str, float]]:
+def sensitivity(names: Sequence[str], X: np.ndarray, y: Sequence[float]) -> list[tuple[str, float]]:
     """Parameters ranked by ``|spearman(X[:, j], y)|``, largest first (NaN last)."""
     rho = [(n, spearman(X[:, j], y)) for j, n in enumerate(names)]
     return sorted(rho, key=lambda t: (math.isnan(t[1]), -abs(t[1]) if not math.isnan(t[1]) else 0))

@@ -60,8 +60,13 @@ def quantity_stats(
     return QuantityStats(
         id=rid,
         summary={
-            "n": s.n, "non_finite": s.n_bad, "min": s.min, "max": s.max, "mean": s.mean,
-            "std": s.std, "percentiles": {f"{k:g}": v for k, v in s.percentiles.items()},
+            "n": s.n,
+            "non_finite": s.n_bad,
+            "min": s.min,
+            "max": s.max,
+            "mean": s.mean,
+            "std": s.std,
+            "percentiles": {f"{k:g}": v for k, v in s.percentiles.items()},
         },  # fmt: skip
         n=n,
         failures=fails,

@@ -66,7 +66,10 @@ def worst_case(
         pts = box_corners(b)
         vals = list(corner_values) if corner_values is not None else [safe(p) for p in pts]
         cands += [(v, p, "corner") for v, p in zip(vals, pts, strict=True)]
-    cands += [(safe(np.asarray(s, float)), np.asarray(s, float), f"start {i}") for i, s in enumerate(starts)]
+    cands += [
+        (safe(np.asarray(s, float)), np.asarray(s, float), f"start {i}")
+        for i, s in enumerate(starts)
+    ]
     corner_cands = [c for c in cands if c[2] == "corner"]
     seeds = [min(corner_cands, key=lambda t: t[0])] if corner_cands else []
     seeds += [c for c in cands if c[2] != "corner"]

@@ -34,6 +34,12 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="continue the results in --out")
     p.add_argument("--out", type=Path, metavar="DIR", help="results folder")
     p.add_argument("--sample", type=int, metavar="K", help="re-evaluate sample K, full output")
+    p.add_argument(
+        "--worst",
+        metavar="REQ",
+        help="re-evaluate the worst point of REQ found by the last worst-case search in --out",
+    )
+    p.add_argument("--no-worst-case", action="store_true", help="skip the worst-case search")
     p.add_argument("--no-progress", action="store_true", help="no progress line")
 
 
@@ -56,7 +62,9 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     sc = load_model(spec.model_path)
     check_against_design(c, spec, sc)
     ev = Evaluator(
-        sc=sc, design=design(spec, sc), requirements=loop_requirements(spec.requirements, c.requirements)
+        sc=sc,
+        design=design(spec, sc),
+        requirements=loop_requirements(spec.requirements, c.requirements),
     )
     return c, ev
 
@@ -85,12 +93,32 @@ def _header(c, ev) -> dict:  # noqa: ANN001
 
 def _one(c, ev, k: int) -> int:  # noqa: ANN001
     from acs.errors import AcsInputError
-    from acs.review.requirements import format_value
 
     if not 0 <= k < c.count:
         raise AcsInputError(f"--sample must be in [0, {c.count - 1}], got {k}")
     values = dict(zip(c.names, (float(v) for v in c.values(range(k, k + 1))[0]), strict=True))
-    print(f"{c.name}: sample {k}")
+    return _show(ev, values, f"{c.name}: sample {k}")
+
+
+def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
+    import json
+
+    from acs.errors import AcsInputError
+
+    path = out / "worst_case.json"
+    if not path.is_file():
+        raise AcsInputError(f"no worst-case search in {out} (run the campaign first)")
+    found = {w["id"]: w for w in json.loads(path.read_text(encoding="utf-8"))["worst"]}
+    if rid not in found:
+        raise AcsInputError(f"--worst: no worst point of {rid!r} in {path}; have {sorted(found)}")
+    values = {n: float(found[rid]["parameters"][n]) for n in c.names}
+    return _show(ev, values, f"{c.name}: worst point of {rid} ({found[rid]['origin']})")
+
+
+def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
+    from acs.review.requirements import format_value
+
+    print(title)
     for n, v in values.items():
         print(f"  {n} = {v!r}")
     a, results = ev.results(values)
@@ -113,9 +141,11 @@ def run(args: argparse.Namespace) -> int:
         raise AcsInputError(f"--samples must be >= 1, got {args.samples}")
     path = str(args.campaign.resolve())
     c, ev = load_evaluator(path, args.samples)
+    out = args.out or Path("reports") / "campaigns" / c.name
     if args.sample is not None:
         return _one(c, ev, args.sample)
-    out = args.out or Path("reports") / "campaigns" / c.name
+    if args.worst is not None:
+        return _worst_point(c, ev, out, args.worst)
     store = ResultStore(out, _header(c, ev), resume=args.resume)
     todo = [k for k in range(c.count) if k not in store.rows]
     task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
@@ -145,10 +175,8 @@ def run(args: argparse.Namespace) -> int:
     summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
     write_json(out / "summary.json", summary)
     _print_summary(summary)
-    if c.worst_case is not None:
-        from acs.cli.campaign_worst import run_worst_case
-
-        run_worst_case(c, ev, rows, out)
+    if c.worst_case is not None and not args.no_worst_case:
+        _worst_cases(c, ev, rows, out, task, workers=args.workers, scheduler=args.scheduler)
     print(f"results: {out}")
     return 1 if summary["passed"] is False else 0
 
@@ -170,3 +198,67 @@ def _print_summary(s: dict) -> None:
         f"  claiming {cl['probability']:.4%} at {cl['confidence']:.0%} confidence needs "
         f"{cl['samples_needed_zero_failures']} samples without a failure"
     )
+
+
+def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  # noqa: ANN001
+    """The ``[worst_case]`` search of each named requirement (:mod:`acs.campaign.worst`):
+    the corners through the engine (in parallel on a cluster), the local searches here."""
+    import math
+
+    import numpy as np
+
+    from acs.campaign.engine import run_samples
+    from acs.campaign.worst import box_corners, worst_case
+    from acs.io.campaign_results import write_json
+
+    wc = c.worst_case
+    bounds = c.bounds()
+    reqs = {r.id: r for r in ev.requirements}
+    ids = wc.requirements or tuple(reqs)
+    corner_rows: dict[int, dict] = {}
+    corners = box_corners(bounds) if wc.corners else []
+    if corners:
+        run_samples(
+            task,
+            [(k, tuple(x)) for k, x in enumerate(corners)],
+            on_row=lambda r: corner_rows.__setitem__(r["sample"], r),
+            workers=workers,
+            scheduler=scheduler,
+        )
+
+    def signed(v: object, sign: float) -> float:
+        return -math.inf if v is None else sign * float(v)
+
+    found = []
+    for rid in ids:
+        sign = 1.0 if reqs[rid].sense == "min" else -1.0
+
+        def f(x: np.ndarray, rid: str = rid, sign: float = sign) -> float:
+            return signed(ev.evaluate(dict(zip(c.names, map(float, x), strict=True)))[rid], sign)
+
+        ok = [r for r in rows if r["status"] == "ok"]
+        ok.sort(key=lambda r: signed(r["values"].get(rid), sign))
+        starts = [np.array([r["parameters"][n] for n in c.names]) for r in ok[: wc.starts]]
+        cv = [signed(corner_rows[k]["values"].get(rid), sign) for k in range(len(corners))]
+        w = worst_case(
+            f, bounds, starts=starts, corners=bool(corners), corner_values=cv or None,
+            max_evaluations=wc.max_evaluations,
+        )  # fmt: skip
+        value = None if not math.isfinite(w.value) else sign * w.value
+        found.append(
+            {
+                "id": rid,
+                "value": value,
+                "limit": reqs[rid].limit,
+                "passed": value is not None
+                and (value >= reqs[rid].limit if sign > 0 else value <= reqs[rid].limit),
+                "parameters": dict(zip(c.names, map(float, w.x), strict=True)),
+                "origin": w.origin,
+                "evaluations": w.evaluations + len(corners),
+                "campaign_min" if sign > 0 else "campaign_max": (
+                    ok[0]["values"].get(rid) if ok else None
+                ),
+            }
+        )
+        print(f"  worst {rid}: {value} ({w.origin}, {w.evaluations + len(corners)} evaluations)")
+    write_json(out / "worst_case.json", {"campaign": c.name, "worst": found})

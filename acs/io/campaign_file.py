@@ -145,7 +145,9 @@ def parse_campaign(doc: dict, *, path: Path) -> CampaignSpec:
     design = path.parent / top.string("design")
     if not design.is_file():
         raise top.error(f"design: file not found: {design}")
-    sampler = Sampler(top.string("sampler", default="monte_carlo", choices=[s.value for s in Sampler]))
+    sampler = Sampler(
+        top.string("sampler", default="monte_carlo", choices=[s.value for s in Sampler])
+    )
     return CampaignSpec(
         name=top.string("name", default=path.stem),
         description=top.string("description", default=""),
@@ -176,7 +178,11 @@ def check_against_design(c: CampaignSpec, spec: DesignSpec, sc: Spacecraft) -> N
         if kind == "factor" and lo <= 0.0:
             raise AcsInputError(
                 f"parameter {p.name!r}: a factor must stay > 0, its range reaches {lo}"
-                + (" (truncate the normal with low = ...)" if isinstance(p.distribution, Normal) else ""),
+                + (
+                    " (truncate the normal with low = ...)"
+                    if isinstance(p.distribution, Normal)
+                    else ""
+                ),
                 where=where,
             )
         if kind == "nonnegative" and lo < 0.0:
@@ -187,8 +193,7 @@ def check_against_design(c: CampaignSpec, spec: DesignSpec, sc: Spacecraft) -> N
     for rid in c.requirements + (c.worst_case.requirements if c.worst_case else ()):
         if rid not in loop_ids:
             raise AcsInputError(
-                f"requirements: {rid!r} is not a loop requirement of {spec.name}; "
-                f"have {loop_ids}",
+                f"requirements: {rid!r} is not a loop requirement of {spec.name}; have {loop_ids}",
                 where=where,
             )
     if not loop_ids:

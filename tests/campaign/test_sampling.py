@@ -63,7 +63,10 @@ def test_corners_enumerate_the_box():
     [
         (Uniform(low=-2.0, high=5.0), stats.uniform(loc=-2.0, scale=7.0)),
         (Normal(mean=1.0, std=0.5), stats.norm(loc=1.0, scale=0.5)),
-        (Normal(mean=1.0, std=0.5, low=0.6, high=2.0), stats.truncnorm(-0.8, 2.0, loc=1.0, scale=0.5)),
+        (
+            Normal(mean=1.0, std=0.5, low=0.6, high=2.0),
+            stats.truncnorm(-0.8, 2.0, loc=1.0, scale=0.5),
+        ),
         (LogUniform(low=0.5, high=2.0), stats.loguniform(0.5, 2.0)),
     ],
 )

@@ -58,7 +58,9 @@ def test_sample_size_with_failures_brute_force(failures):
     p, c = 0.99, 0.95
     n = samples_needed(p, c, failures)
     # brute force: the first n with P(X <= f) <= 1 - C
-    first = next(m for m in range(failures + 1, 10_000) if stats.binom.cdf(failures, m, 0.01) <= 0.05)
+    first = next(
+        m for m in range(failures + 1, 10_000) if stats.binom.cdf(failures, m, 0.01) <= 0.05
+    )
     assert n == first
 
 

@@ -1,0 +1,75 @@
+"""The campaign engine: identical rows in-process and on a 2-worker LocalCluster (a worker
+killed mid-run), errors recorded, resume after an interrupted store."""
+
+from __future__ import annotations
+
+import functools
+import json
+
+import cloudpickle
+import numpy as np
+import pytest
+
+from acs.campaign.engine import Task, run_samples
+from acs.errors import AcsInputError
+from acs.io.campaign_results import ResultStore, read_rows
+from tests.campaign import synthetic
+
+cloudpickle.register_pickle_by_value(synthetic)
+
+N = 40
+
+
+def _samples():
+    rng = np.random.default_rng(5)
+    return [(k, tuple(map(float, rng.uniform(0, 1, 2)))) for k in range(N)]
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+
+def _run(task, **kw):
+    rows = []
+    run_samples(task, _samples(), on_row=rows.append, **kw)
+    return sorted(rows, key=lambda r: r["sample"])
+
+
+def test_in_process_and_local_cluster_rows_are_identical(tmp_path):
+    task = Task(make=functools.partial(synthetic.make, 0.9), names=("a", "b"))
+    here = _run(task)
+    marker = tmp_path / "killed"
+    killer = Task(
+        make=functools.partial(synthetic.make, 0.9, str(marker)), names=("a", "b")
+    )
+    # a real dask.distributed.LocalCluster: 2 worker processes, closed by run_samples
+    there = _run(killer, workers=2)
+    assert marker.exists(), "no worker was killed: the test did not exercise a worker loss"
+    assert len(there) == N and [r["sample"] for r in there] == list(range(N))
+    # bit-identical rows (wall time aside), whatever the worker and completion order
+    assert json.dumps(_strip(here)) == json.dumps(_strip(there))
+    errors = [r for r in here if r["status"] == "error"]
+    assert errors and all("ValueError: a = " in r["error"] and not r["values"] for r in errors)
+    assert all(r["parameters"]["a"] > 0.9 for r in errors)
+
+
+def test_resume_after_a_cut_line(tmp_path):
+    task = Task(make=synthetic.make, names=("a", "b"))
+    header = {"campaign": "t", "samples": N}
+    ref = _run(task)
+    store = ResultStore(tmp_path, header, resume=False)
+    for row in ref[: N // 2]:
+        store.append(row)
+    store.close()
+    with open(tmp_path / "samples.jsonl", "a") as fh:
+        fh.write('{"sample": 99, "param')  # killed mid-line
+    with pytest.raises(AcsInputError, match="--resume"):
+        ResultStore(tmp_path, header, resume=False)
+    with pytest.raises(AcsInputError, match="another campaign"):
+        ResultStore(tmp_path, {"campaign": "other", "samples": N}, resume=True)
+    store = ResultStore(tmp_path, header, resume=True)
+    assert sorted(store.rows) == list(range(N // 2))
+    todo = [(k, v) for k, v in _samples() if k not in store.rows]
+    run_samples(task, todo, on_row=store.append)
+    store.close()
+    assert json.dumps(_strip(read_rows(tmp_path))) == json.dumps(_strip(ref))
