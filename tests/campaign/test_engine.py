@@ -39,9 +39,7 @@ def test_in_process_and_local_cluster_rows_are_identical(tmp_path):
     task = Task(make=functools.partial(synthetic.make, 0.9), names=("a", "b"))
     here = _run(task)
     marker = tmp_path / "killed"
-    killer = Task(
-        make=functools.partial(synthetic.make, 0.9, str(marker)), names=("a", "b")
-    )
+    killer = Task(make=functools.partial(synthetic.make, 0.9, str(marker)), names=("a", "b"))
     # a real dask.distributed.LocalCluster: 2 worker processes, closed by run_samples
     there = _run(killer, workers=2)
     assert marker.exists(), "no worker was killed: the test did not exercise a worker loss"
