@@ -36,6 +36,7 @@ inertia factor), which keeps ``Sigma'`` positive semi-definite for any positive 
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Mapping
@@ -74,6 +75,31 @@ PATTERNS: tuple[tuple[str, str], ...] = (
 )
 
 
+#: the forms of :data:`PATTERNS`, for messages.
+FORMS = (
+    "bus.mass_scale",
+    "bus.inertia_scale",
+    "bus.second_moment_scale.AX",
+    "bus.inertia_rotation_deg.AX",
+    "bus.com_offset_m.AX",
+    "appendage.NAME.mass_scale",
+    "appendage.NAME.freq_scale[.K]",
+    "appendage.NAME.damping_scale",
+    "appendages.mass_scale",
+    "appendages.freq_scale[.K]",
+    "appendages.damping_scale",
+    "hinge.NAME.angle_deg",
+    "hinges.angle_deg",
+    "delay_s",
+    "star_tracker.latency_s",
+    "actuator.torque_scale[.AX]",
+    "actuator.misalignment_deg.AX",
+    "sensor.attitude_scale[.AX]",
+    "sensor.rate_scale[.AX]",
+    "sensor.misalignment_deg.AX",
+)
+
+
 def parameter_kind(name: str, sc: Spacecraft) -> str:
     """``"factor"`` (must stay > 0), ``"nonnegative"`` or ``"value"``; raises
     :class:`AcsInputError` for an unknown name or an appendage/hinge the model lacks."""
@@ -101,10 +127,9 @@ def parameter_kind(name: str, sc: Spacecraft) -> str:
             if k > n_min:
                 raise AcsInputError(f"parameter {name!r}: mode {k} > {n_min} modes")
         return kind
-    raise AcsInputError(
-        f"unknown parameter {name!r}; known forms: "
-        + ", ".join(p.replace("\\", "") for p, _ in PATTERNS)
-    )
+    close = difflib.get_close_matches(name, FORMS, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise AcsInputError(f"unknown parameter {name!r}{hint}; known forms: {', '.join(FORMS)}")
 
 
 def physical_inertia(
