@@ -86,3 +86,34 @@ def test_bundled_campaign_is_bit_identical_killed_resumed_and_distributed(tmp_pa
     assert json.dumps(ta) == json.dumps(tb)  # bit-identical (floats by repr)
     assert _csv_without_time(a) == _csv_without_time(b)
     assert all(r["status"] == "ok" for r in ta)
+
+
+@pytest.mark.slow
+def test_worst_case_on_the_seed_design_is_no_better_than_monte_carlo(tmp_path):
+    """The issue asks for <= the minimum over 1000 Monte Carlo samples; this slow test uses
+    24 (each sample is a full loop analysis, seconds on this machine). Besides the bound
+    (which the search keeps by construction, starting from the worst samples), the worst
+    point must re-evaluate on its own to the reported value, bit for bit."""
+    from acs.cli.campaign import load_evaluator
+    from acs.cli.main import main
+
+    text = BUNDLED.read_text()
+    text = text.replace('sampler = "latin_hypercube"', 'sampler = "monte_carlo"')
+    text = text.replace("samples = 200", "samples = 24")
+    text = text.replace('requirements = ["rigid-gm", "rigid-pm"]', 'requirements = ["rigid-gm"]')
+    text = text.replace("starts = 3 ", "starts = 2 ").replace("corners = true", "corners = false")
+    text = text.replace("max_evaluations = 40", "max_evaluations = 20")
+    text = text.replace(
+        'design = "../seed_pd_notch.toml"', f'design = "{BUNDLED.parent.parent}/seed_pd_notch.toml"'
+    )
+    camp = tmp_path / "wc.toml"
+    camp.write_text(text)
+    out = tmp_path / "out"
+    assert main(["campaign", str(camp), "--out", str(out), "--no-progress"]) in (0, 1)
+    rows = [json.loads(x) for x in (out / "samples.jsonl").read_text().splitlines()]
+    mc_min = min(r["values"]["rigid-gm"] for r in rows)
+    (w,) = json.loads((out / "worst_case.json").read_text())["worst"]
+    assert w["value"] <= mc_min
+    _, ev = load_evaluator(str(camp.resolve()))
+    assert ev.evaluate(w["parameters"])["rigid-gm"] == w["value"]
+    print(f"worst rigid-gm {w['value']} dB ({w['origin']}) vs Monte Carlo min {mc_min} dB")
