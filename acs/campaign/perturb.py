@@ -196,6 +196,7 @@ def _appendage(app: Appendage, v: Mapping[str, float]) -> Appendage:
     ms = _field(v, app.name, "mass_scale")
     zs = _field(v, app.name, "damping_scale")
     omega = m.Omega * fs / math.sqrt(ms)  # stiffness kept under a mass factor
+    new: NodalModes | InterfaceModes
     if isinstance(m, NodalModes):
         new = replace(
             m,

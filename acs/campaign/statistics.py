@@ -35,7 +35,9 @@ class Summary:
     percentiles: dict[float, float]
 
 
-def summarise(x: Sequence[float], percentiles: Sequence[float] = (5.0, 50.0, 95.0)) -> Summary:
+def summarise(
+    x: Sequence[float] | np.ndarray, percentiles: Sequence[float] = (5.0, 50.0, 95.0)
+) -> Summary:
     """:class:`Summary` of ``x``; ``std`` is the sample standard deviation (``ddof=1``; 0 for
     one value); percentiles by linear interpolation (numpy's default)."""
     a = np.asarray(x, float)
@@ -126,7 +128,7 @@ def ranks(x: np.ndarray) -> np.ndarray:
     return r
 
 
-def spearman(x: Sequence[float], y: Sequence[float]) -> float:
+def spearman(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) -> float:
     """Spearman rank correlation: Pearson correlation of the average ranks, over the pairs
     where both are finite (NaN with fewer than 3 pairs or a constant column)."""
     a, b = np.asarray(x, float), np.asarray(y, float)
@@ -140,7 +142,9 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> float:
     return math.nan if den == 0.0 else float(ra @ rb) / den
 
 
-def sensitivity(names: Sequence[str], X: np.ndarray, y: Sequence[float]) -> list[tuple[str, float]]:
+def sensitivity(
+    names: Sequence[str], X: np.ndarray, y: Sequence[float] | np.ndarray
+) -> list[tuple[str, float]]:
     """Parameters ranked by ``|spearman(X[:, j], y)|``, largest first (NaN last)."""
     rho = [(n, spearman(X[:, j], y)) for j, n in enumerate(names)]
     return sorted(rho, key=lambda t: (math.isnan(t[1]), -abs(t[1]) if not math.isnan(t[1]) else 0))

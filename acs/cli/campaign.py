@@ -69,11 +69,12 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     return c, ev
 
 
-def _evaluator_only(campaign_path: str) -> object:
+def _evaluator_only(campaign_path: str):  # noqa: ANN201
     return load_evaluator(campaign_path)[1]
 
 
 def _header(c, ev) -> dict:  # noqa: ANN001
+    from acs.campaign.distributions import Sampler
     from acs.io.campaign_results import file_hash
 
     return {
@@ -81,6 +82,7 @@ def _header(c, ev) -> dict:  # noqa: ANN001
         "sampler": c.sampler.value,
         "seed": c.seed,
         "samples": c.count,
+        "extendable": c.sampler in (Sampler.MONTE_CARLO, Sampler.SOBOL),
         "parameters": list(c.names),
         "quantities": list(ev.quantities),
         "sha256": {
@@ -151,7 +153,12 @@ def run(args: argparse.Namespace) -> int:
     task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
     values = c.values()
     quiet = args.no_progress or not sys.stderr.isatty()
-    bar = Progress(c.count, len(store.rows), lambda s: None if quiet else sys.stderr.write(s))
+
+    def write(text: str) -> None:
+        if not quiet:
+            sys.stderr.write(text)
+
+    bar = Progress(c.count, len(store.rows), write)
 
     def on_row(row: dict) -> None:
         store.append(row)
@@ -226,7 +233,7 @@ def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  
             scheduler=scheduler,
         )
 
-    def signed(v: object, sign: float) -> float:
+    def signed(v: float | None, sign: float) -> float:
         return -math.inf if v is None else sign * float(v)
 
     found = []

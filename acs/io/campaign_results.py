@@ -58,7 +58,10 @@ class ResultStore:
                     "them or --out for a new folder"
                 )
             old = json.loads(hp.read_text(encoding="utf-8")) if hp.exists() else {}
-            diff = [k for k in header if k != "samples" and old.get(k) != header[k]]
+            # more samples extend a Monte Carlo or Sobol design (the old rows stay valid);
+            # any other change means other rows
+            free = ("samples",) if header.get("extendable") else ()
+            diff = [k for k in header if k not in free and old.get(k) != header[k]]
             if diff:
                 raise AcsInputError(
                     f"{hp}: the results belong to another campaign (differs in "
