@@ -135,7 +135,7 @@ def parameter_kind(name: str, sc: Spacecraft) -> str:
 def physical_inertia(
     J: np.ndarray,
     *,
-    scale: float = 1.0,
+    scale: float | np.ndarray = 1.0,
     second_moment_scale: np.ndarray | None = None,
     rotation: np.ndarray | None = None,
 ) -> np.ndarray:
@@ -144,19 +144,25 @@ def physical_inertia(
     Parameters
     ----------
     J : (3, 3) kg m^2, a physical inertia tensor.
-    scale : factor on the whole tensor (> 0).
-    second_moment_scale : (3,) factors ``c`` (> 0) on ``Sigma`` along the bus axes.
-    rotation : (3, 3) rotation ``R`` of the tensor.
+    scale : factor on the whole tensor (> 0), scalar or ``(...)`` for a batch.
+    second_moment_scale : ``(3,)`` or ``(..., 3)`` factors ``c`` (> 0) on ``Sigma`` along the
+        bus axes.
+    rotation : ``(3, 3)`` or ``(..., 3, 3)`` rotation ``R`` of the tensor.
+
+    Returns
+    -------
+    ``(3, 3)``, or ``(..., 3, 3)`` for a batch.
     """
     J = np.asarray(J, float)
     sigma = 0.5 * np.trace(J) * np.eye(3) - J
     c = np.ones(3) if second_moment_scale is None else np.asarray(second_moment_scale, float)
-    T = np.diag(np.sqrt(c))
+    T = np.sqrt(c)[..., None, :] * np.eye(3)  # diag(sqrt(c)), batched
     if rotation is not None:
         T = np.asarray(rotation, float) @ T
-    s = T @ sigma @ T.T * float(scale)
-    s = 0.5 * (s + s.T)
-    return np.trace(s) * np.eye(3) - s
+    s = T @ sigma @ np.swapaxes(T, -1, -2) * np.asarray(scale, float)[..., None, None]
+    s = 0.5 * (s + np.swapaxes(s, -1, -2))
+    tr = np.trace(s, axis1=-2, axis2=-1)
+    return tr[..., None, None] * np.eye(3) - s
 
 
 def _rotvec_matrix(deg: np.ndarray) -> np.ndarray:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from scipy import stats
+from scipy.spatial.transform import Rotation
 
 from acs.campaign.distributions import (
     Choice,
@@ -95,31 +96,27 @@ def test_bad_distribution_parameters():
         LogUniform(low=0.0, high=1.0)
 
 
-def _physical(J: np.ndarray) -> tuple[bool, bool]:
-    e = np.linalg.eigvalsh(J)
-    return bool(e[0] > 0), bool(e[0] + e[1] >= e[2] * (1 - 1e-12))
-
-
 def test_1e5_sampled_inertias_are_physical():
     # wide perturbations (factors 0.2..5, any rotation) of a strongly non-spherical bus:
-    # every one positive definite and obeying the triangle inequality (oracle: the
-    # eigenvalues of the tensor, independent of the second-moment construction)
+    # every one symmetric, positive definite and obeying the triangle inequality (oracle:
+    # the eigenvalues of each tensor, independent of the second-moment construction)
     rng = np.random.default_rng(123)
     J0 = np.array([[300.0, -12.0, 5.0], [-12.0, 260.0, 8.0], [5.0, 8.0, 520.0]])
     n = 100_000
     scale = np.exp(rng.uniform(np.log(0.2), np.log(5.0), n))
     c = np.exp(rng.uniform(np.log(0.2), np.log(5.0), (n, 3)))
-    rv = rng.normal(size=(n, 3)) * 2.0
-    bad = 0
-    for k in range(n):
-        a = np.linalg.norm(rv[k])
-        e = rv[k] / a
-        ex = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
-        R = np.eye(3) + math.sin(a) * ex + (1 - math.cos(a)) * ex @ ex
-        J = physical_inertia(J0, scale=scale[k], second_moment_scale=c[k], rotation=R)
-        pd, tri = _physical(J)
-        bad += not (pd and tri and np.allclose(J, J.T, rtol=0, atol=0))
-    assert bad == 0
+    R = Rotation.from_rotvec(rng.normal(size=(n, 3)) * 2.0).as_matrix()
+    J = physical_inertia(J0, scale=scale, second_moment_scale=c, rotation=R)
+    assert J.shape == (n, 3, 3)
+    assert np.array_equal(J, np.swapaxes(J, 1, 2))
+    e = np.linalg.eigvalsh(J)  # ascending
+    assert np.all(e[:, 0] > 0.0)
+    # triangle inequality J1 + J2 >= J3; 1e-12 relative slack for the eigen-solver's rounding
+    assert np.all(e[:, 0] + e[:, 1] >= e[:, 2] * (1.0 - 1e-12))
+    # the batch is the scalar function applied sample by sample
+    for k in (0, 777, n - 1):
+        one = physical_inertia(J0, scale=scale[k], second_moment_scale=c[k], rotation=R[k])
+        assert np.allclose(one, J[k], rtol=1e-15, atol=1e-12)
 
 
 def test_inertia_perturbation_identities():
