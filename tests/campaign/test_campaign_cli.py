@@ -96,6 +96,7 @@ def test_nominal_sample_reproduces_the_baseline():
     assert moved["rigid-gm"] == pytest.approx(v["rigid-gm"] - 20 * math.log10(s), rel=1e-8)
 
 
+@pytest.mark.slow
 def test_small_run_then_failing_run_then_one_sample(tmp_path, capsys):
     load_evaluator.cache_clear()
     body = 'samples = 3\nseed = 1\nrequirements = ["rigid-gm"]\n' + _param()
@@ -135,3 +136,17 @@ def test_small_run_then_failing_run_then_one_sample(tmp_path, capsys):
         "sample 1" in text and "actuator.torque_scale = 5.0" in text and "[FAIL] rigid-gm" in text
     )
     assert main(["campaign", str(bad), "--sample", "7"]) == 2
+
+
+def test_one_sample_full_output_and_exit_1(tmp_path, capsys):
+    # a torque factor of 5 lowers every loop gain margin by 20 log10 5 = 14 dB: the 17.98 dB
+    # nominal rigid-body margin falls below 6 dB, so the sample fails rigid-gm (exit 1)
+    load_evaluator.cache_clear()
+    body = 'samples = 2\nrequirements = ["rigid-gm"]\n'
+    p = _write(tmp_path, body + _param("actuator.torque_scale", "choice", "values = [5.0]"))
+    assert main(["campaign", str(p), "--sample", "1"]) == 1
+    text = capsys.readouterr().out
+    assert "sample 1" in text and "actuator.torque_scale = 5.0" in text
+    assert "[FAIL] rigid-gm" in text
+    assert main(["campaign", str(p), "--sample", "7"]) == 2
+    assert "--sample must be in [0, 1], got 7" in capsys.readouterr().err
