@@ -176,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
         store.close()
         if not quiet:
             sys.stderr.write("\n")
-    rows = store.sorted_rows()
+    rows = [r for r in store.sorted_rows() if r["sample"] < c.count]  # --samples may shrink
     write_table(out, rows, c.names, [q for r in ev.quantities for q in (r, f"{r}.passed")])
     reqs = [(r.id, r.sense, r.limit) for r in ev.requirements]
     summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
