@@ -1,0 +1,271 @@
+"""``acs campaign FILE [--workers N | --scheduler ADDR] [--samples N] [--resume] [--out DIR]
+[--sample K]``.
+
+Runs a robustness campaign (``docs/campaigns.md``): every sample's loop requirements on the
+relinearised perturbed plant, in-process by default, on a local Dask cluster of ``N`` worker
+processes with ``--workers N``, or on a running cluster with ``--scheduler ADDR``. Rows go
+to ``--out`` (default ``reports/campaigns/<name>``) as they complete; ``--resume`` continues
+an interrupted campaign there. ``--sample K`` re-evaluates sample ``K`` alone and prints
+every requirement row. Then the statistics (``summary.json``) and, when the campaign has a
+``[worst_case]`` table, the worst-case search (``worst_case.json``).
+
+Exit status: 0 done (and every requirement's failure probability within the campaign's
+``max_failure_probability``), 1 a requirement's upper Clopper-Pearson bound exceeds it, 2 bad
+input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+from pathlib import Path
+
+NAME = "campaign"
+HELP = "Monte Carlo / worst-case robustness campaign of a design (in-process or on Dask)"
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("campaign", type=Path, metavar="FILE", help="campaign file (TOML)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--workers", type=int, metavar="N", help="start a local Dask cluster")
+    g.add_argument("--scheduler", metavar="ADDR", help="use a running Dask scheduler")
+    p.add_argument("--samples", type=int, metavar="N", help="override the sample count")
+    p.add_argument("--resume", action="store_true", help="continue the results in --out")
+    p.add_argument("--out", type=Path, metavar="DIR", help="results folder")
+    p.add_argument("--sample", type=int, metavar="K", help="re-evaluate sample K, full output")
+    p.add_argument(
+        "--worst",
+        metavar="REQ",
+        help="re-evaluate the worst point of REQ found by the last worst-case search in --out",
+    )
+    p.add_argument("--no-worst-case", action="store_true", help="skip the worst-case search")
+    p.add_argument("--no-progress", action="store_true", help="no progress line")
+
+
+@functools.lru_cache(maxsize=4)
+def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    """``(campaign, evaluator)`` of a campaign file, cached per process (the workers build
+    it once each: read the files, design the controller)."""
+    from dataclasses import replace
+
+    from acs.campaign.evaluate import Evaluator, loop_requirements
+    from acs.design.design import design
+    from acs.io.campaign_file import check_against_design, load_campaign
+    from acs.io.design_file import load_design
+    from acs.io.model_file import load_model
+
+    c = load_campaign(Path(campaign_path))
+    if samples is not None:
+        c = replace(c, samples=samples)
+    spec = load_design(c.design_path)
+    sc = load_model(spec.model_path)
+    check_against_design(c, spec, sc)
+    ev = Evaluator(
+        sc=sc,
+        design=design(spec, sc),
+        requirements=loop_requirements(spec.requirements, c.requirements),
+    )
+    return c, ev
+
+
+def _evaluator_only(campaign_path: str):  # noqa: ANN201
+    return load_evaluator(campaign_path)[1]
+
+
+def _header(c, ev) -> dict:  # noqa: ANN001
+    from acs.campaign.distributions import Sampler
+    from acs.io.campaign_results import file_hash
+
+    return {
+        "campaign": c.name,
+        "sampler": c.sampler.value,
+        "seed": c.seed,
+        "samples": c.count,
+        "extendable": c.sampler in (Sampler.MONTE_CARLO, Sampler.SOBOL),
+        "parameters": list(c.names),
+        "quantities": list(ev.quantities),
+        "sha256": {
+            "campaign": file_hash(c.path),
+            "design": file_hash(c.design_path),
+            "model": file_hash(ev.design.spec.model_path),
+        },
+    }
+
+
+def _one(c, ev, k: int) -> int:  # noqa: ANN001
+    from acs.errors import AcsInputError
+
+    if not 0 <= k < c.count:
+        raise AcsInputError(f"--sample must be in [0, {c.count - 1}], got {k}")
+    values = dict(zip(c.names, (float(v) for v in c.values(range(k, k + 1))[0]), strict=True))
+    return _show(ev, values, f"{c.name}: sample {k}")
+
+
+def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
+    import json
+
+    from acs.errors import AcsInputError
+
+    path = out / "worst_case.json"
+    if not path.is_file():
+        raise AcsInputError(f"no worst-case search in {out} (run the campaign first)")
+    found = {w["id"]: w for w in json.loads(path.read_text(encoding="utf-8"))["worst"]}
+    if rid not in found:
+        raise AcsInputError(f"--worst: no worst point of {rid!r} in {path}; have {sorted(found)}")
+    values = {n: float(found[rid]["parameters"][n]) for n in c.names}
+    return _show(ev, values, f"{c.name}: worst point of {rid} ({found[rid]['origin']})")
+
+
+def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
+    from acs.review.requirements import format_value
+
+    print(title)
+    for n, v in values.items():
+        print(f"  {n} = {v!r}")
+    a, results = ev.results(values)
+    print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
+    for r in results:
+        tag = "PASS" if r.passed else "FAIL"
+        print(f"  [{tag}] {r.id}: {format_value(r.value)} {r.unit} ({r.worst}) {r.message}")
+    return 0 if all(r.passed for r in results) else 1
+
+
+def run(args: argparse.Namespace) -> int:
+    from acs.campaign.engine import Progress, Task, run_samples
+    from acs.campaign.summary import campaign_summary
+    from acs.errors import AcsInputError
+    from acs.io.campaign_results import ResultStore, write_json, write_table
+
+    if args.workers is not None and args.workers < 1:
+        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
+    if args.samples is not None and args.samples < 1:
+        raise AcsInputError(f"--samples must be >= 1, got {args.samples}")
+    path = str(args.campaign.resolve())
+    c, ev = load_evaluator(path, args.samples)
+    out = args.out or Path("reports") / "campaigns" / c.name
+    if args.sample is not None:
+        return _one(c, ev, args.sample)
+    if args.worst is not None:
+        return _worst_point(c, ev, out, args.worst)
+    store = ResultStore(out, _header(c, ev), resume=args.resume)
+    todo = [k for k in range(c.count) if k not in store.rows]
+    task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
+    values = c.values()
+    quiet = args.no_progress or not sys.stderr.isatty()
+
+    def write(text: str) -> None:
+        if not quiet:
+            sys.stderr.write(text)
+
+    bar = Progress(c.count, len(store.rows), write)
+
+    def on_row(row: dict) -> None:
+        store.append(row)
+        bar(row)
+
+    try:
+        run_samples(
+            task,
+            [(k, tuple(values[k])) for k in todo],
+            on_row=on_row,
+            workers=args.workers,
+            scheduler=args.scheduler,
+        )
+    finally:
+        store.close()
+        if not quiet:
+            sys.stderr.write("\n")
+    rows = [r for r in store.sorted_rows() if r["sample"] < c.count]  # --samples may shrink
+    write_table(out, rows, c.names, [q for r in ev.quantities for q in (r, f"{r}.passed")])
+    reqs = [(r.id, r.sense, r.limit) for r in ev.requirements]
+    summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
+    write_json(out / "summary.json", summary)
+    _print_summary(summary)
+    if c.worst_case is not None and not args.no_worst_case:
+        _worst_cases(c, ev, rows, out, task, workers=args.workers, scheduler=args.scheduler)
+    print(f"results: {out}")
+    return 1 if summary["passed"] is False else 0
+
+
+def _print_summary(s: dict) -> None:
+    print(f"{s['campaign']}: {s['samples']} samples, {s['errors']} raised")
+    for q in s["requirements"]:
+        sm = q["summary"]
+        lo, hi = q["interval"]
+        verdict = {True: "PASS", False: "FAIL", None: "----"}[q["passed"]]
+        top = ", ".join(f"{p} ({r:+.2f})" for p, r in q["sensitivity"][:2] if r is not None)
+        print(
+            f"  [{verdict}] {q['id']} ({q['sense']} {q['limit']:g}): min {sm['min']}, mean "
+            f"{sm['mean']}, max {sm['max']}; failing {q['failures']}/{s['samples']} "
+            f"(CI {lo:.4f}..{hi:.4f}, upper {q['upper_bound']:.4f}); most influential: {top}"
+        )
+    cl = s["claim"]
+    print(
+        f"  claiming {cl['probability']:.4%} at {cl['confidence']:.0%} confidence needs "
+        f"{cl['samples_needed_zero_failures']} samples without a failure"
+    )
+
+
+def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  # noqa: ANN001
+    """The ``[worst_case]`` search of each named requirement (:mod:`acs.campaign.worst`):
+    the corners through the engine (in parallel on a cluster), the local searches here."""
+    import math
+
+    import numpy as np
+
+    from acs.campaign.engine import run_samples
+    from acs.campaign.worst import box_corners, worst_case
+    from acs.io.campaign_results import write_json
+
+    wc = c.worst_case
+    bounds = c.bounds()
+    reqs = {r.id: r for r in ev.requirements}
+    ids = wc.requirements or tuple(reqs)
+    corner_rows: dict[int, dict] = {}
+    corners = box_corners(bounds) if wc.corners else []
+    if corners:
+        run_samples(
+            task,
+            [(k, tuple(x)) for k, x in enumerate(corners)],
+            on_row=lambda r: corner_rows.__setitem__(r["sample"], r),
+            workers=workers,
+            scheduler=scheduler,
+        )
+
+    def signed(v: float | None, sign: float) -> float:
+        return -math.inf if v is None else sign * float(v)
+
+    found = []
+    for rid in ids:
+        sign = 1.0 if reqs[rid].sense == "min" else -1.0
+
+        def f(x: np.ndarray, rid: str = rid, sign: float = sign) -> float:
+            return signed(ev.evaluate(dict(zip(c.names, map(float, x), strict=True)))[rid], sign)
+
+        ok = [r for r in rows if r["status"] == "ok"]
+        ok.sort(key=lambda r: signed(r["values"].get(rid), sign))
+        starts = [np.array([r["parameters"][n] for n in c.names]) for r in ok[: wc.starts]]
+        cv = [signed(corner_rows[k]["values"].get(rid), sign) for k in range(len(corners))]
+        w = worst_case(
+            f, bounds, starts=starts, corners=bool(corners), corner_values=cv or None,
+            max_evaluations=wc.max_evaluations,
+        )  # fmt: skip
+        value = None if not math.isfinite(w.value) else sign * w.value
+        found.append(
+            {
+                "id": rid,
+                "value": value,
+                "limit": reqs[rid].limit,
+                "passed": value is not None
+                and (value >= reqs[rid].limit if sign > 0 else value <= reqs[rid].limit),
+                "parameters": dict(zip(c.names, map(float, w.x), strict=True)),
+                "origin": w.origin,
+                "evaluations": w.evaluations + len(corners),
+                "campaign_min" if sign > 0 else "campaign_max": (
+                    ok[0]["values"].get(rid) if ok else None
+                ),
+            }
+        )
+        print(f"  worst {rid}: {value} ({w.origin}, {w.evaluations + len(corners)} evaluations)")
+    write_json(out / "worst_case.json", {"campaign": c.name, "worst": found})
