@@ -1,0 +1,154 @@
+"""Software in the loop: compile the generated C controller and fly it through ``ctypes``.
+
+:func:`c_controller` takes the controller ``acs verify`` would fly (a
+:class:`~acs.verify.controller.LinearController`), generates its C library
+(:mod:`acs.export.ccode`), compiles it with the system C compiler into a shared library and
+returns a :class:`CController`: the same signal binding as the Python controller, but every
+``step`` is one call of the C ``<p>_step`` (so the simulator never fuses it: the per-sample
+loop of :mod:`acs.verify.simulator` runs).
+
+Compiler: ``$CC`` if set, else ``cc``, else ``gcc``; flags :data:`CFLAGS` (ISO C99, every
+warning an error, ``-ffp-contract=off``: no fused multiply-add, so the arithmetic is the
+IEEE double operations written in the source).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from acs.errors import AcsInputError
+from acs.export.ccode import linear_c_library
+from acs.io.export_file import c_identifier
+from acs.verify.controller import Command, LinearController, Measurement
+
+__all__ = ["CFLAGS", "CController", "NoCompiler", "c_controller", "compile_shared", "find_compiler"]
+
+CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-ffp-contract=off")
+
+
+class NoCompiler(AcsInputError):
+    """No C compiler on this system."""
+
+
+def find_compiler() -> str | None:
+    """Path of the C compiler (module docstring), or ``None``."""
+    env = os.environ.get("CC")
+    for cand in ([env] if env else []) + ["cc", "gcc"]:
+        path = shutil.which(cand)
+        if path:
+            return path
+    return None
+
+
+def compile_shared(files: dict[str, str], build_dir: Path, *, stem: str) -> Path:
+    """Write ``files`` into ``build_dir`` and compile every ``.c`` into ``lib<stem>.so``."""
+    cc = find_compiler()
+    if cc is None:
+        raise NoCompiler("no C compiler found (set CC, or install cc/gcc) for --controller c")
+    build_dir.mkdir(parents=True, exist_ok=True)
+    for fname, text in files.items():
+        (build_dir / fname).write_text(text, encoding="utf-8")
+    sources = [str(build_dir / f) for f in files if f.endswith(".c")]
+    lib = build_dir / f"lib{stem}.so"
+    cmd = [cc, *CFLAGS, "-fPIC", "-shared", "-o", str(lib), *sources, "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise AcsInputError(
+            f"compiling the generated controller failed ({' '.join(cmd)}):\n{proc.stderr}"
+        )
+    return lib
+
+
+class CController(LinearController):
+    """A :class:`LinearController` whose ``step`` runs the compiled C library.
+
+    ``ss`` stays the Python realisation (for reports and linear analysis); the C state is
+    a ``ctypes`` array of ``max(n, 1)`` doubles (the layout of ``<p>_state``).
+    """
+
+    def __init__(self, linear: LinearController, library: Path, *, symbol: str) -> None:
+        super().__init__(linear.ss, name=f"{linear.name}_c", discretisation=linear.discretisation)
+        self.library = Path(library)
+        self._lib = ctypes.CDLL(str(library))
+        dp = ctypes.POINTER(ctypes.c_double)
+        self._c_init = getattr(self._lib, f"{symbol}_init")
+        self._c_step = getattr(self._lib, f"{symbol}_step")
+        self._c_init.argtypes = [ctypes.c_void_p]
+        self._c_init.restype = None
+        self._c_step.argtypes = [ctypes.c_void_p, dp, dp]
+        self._c_step.restype = None
+        self._cstate = (ctypes.c_double * max(self.ss.nstates, 1))()
+        self._u = np.zeros(len(self.output_names))
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self._c_init(ctypes.byref(self._cstate))
+
+    def step_vector(self, y: np.ndarray) -> np.ndarray:
+        """One C step on the input vector ``y`` (input order); returns a new ``u``."""
+        yc = np.ascontiguousarray(y, dtype=np.float64)
+        u = np.empty(len(self.output_names))
+        dp = ctypes.POINTER(ctypes.c_double)
+        self._c_step(ctypes.byref(self._cstate), yc.ctypes.data_as(dp), u.ctypes.data_as(dp))
+        return u
+
+    @property
+    def state(self) -> np.ndarray:
+        return np.array(self._cstate[: self.ss.nstates], dtype=float)
+
+    def step(self, measurement: Measurement, t: float) -> Command:
+        if self._in_key is not measurement.names:
+            self.check_signals(
+                measurement.names,
+                ("T_x", "T_y", "T_z")
+                + tuple(
+                    f"{n[: -len('_phi')]}_M_e" for n in measurement.names if n.endswith("_phi")
+                ),
+            )
+        u = self.step_vector(measurement.y[self._in_idx])
+        torque = np.zeros(3)
+        for i, j in self._torque_rows:
+            torque[j] = u[i]
+        hinge = None
+        if self._hinge_rows:
+            hinge = np.zeros(len(self._hinges or ()))
+            for i, j in self._hinge_rows:
+                hinge[j] = u[i]
+        return Command(torque=torque, hinge_torque=hinge)
+
+
+def c_controller(
+    controller: object, *, build_dir: Path | None = None, delay_s: float = 0.0
+) -> CController:
+    """The C twin of ``controller`` (module docstring). ``build_dir``: where the sources and
+    the library go (default: a fresh temporary folder, left for inspection)."""
+    if not isinstance(controller, LinearController):
+        raise AcsInputError(
+            f"--controller c: the controller {getattr(controller, 'name', controller)!r} is "
+            f"not linear (an MPC): its C export is not available in this version"
+        )
+    ss = controller.ss
+    name = c_identifier(controller.name).lower()
+    files = linear_c_library(
+        name,
+        A=np.asarray(ss.A),
+        B=np.asarray(ss.B),
+        C=np.asarray(ss.C),
+        D=np.asarray(ss.D),
+        inputs=tuple(ss.input_labels),
+        outputs=tuple(ss.output_labels),
+        dt=float(ss.dt),
+        delay_s=delay_s,
+    )
+    if build_dir is None:
+        build_dir = Path(tempfile.mkdtemp(prefix=f"acs-sil-{name}-"))
+    lib = compile_shared(files, Path(build_dir), stem=name)
+    return CController(controller, lib, symbol=name)
