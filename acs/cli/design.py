@@ -67,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     summary["check"] = check
     out = args.out if args.out is not None else Path("reports") / spec.name
     files = write_design_outputs(summary, d.compensator, out, force=args.force)
+    files += _write_export(d, out, force=args.force)
     summary["files"] = [str(f) for f in files]
     if args.json:
         print_json(summary)
@@ -78,6 +79,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"  wrote {', '.join(str(f) for f in files)} ({summary['elapsed_s']:.2f} s)")
     failed = check is not None and not check["passed"]
     return 0 if d.stable and not failed else 1
+
+
+def _write_export(d: ControllerDesign, out: Path, *, force: bool) -> list[Path]:
+    """The flight-software data of the design (docs/flight-code.md): JSON, .mat, header."""
+    from acs.export.discrete import export_controller
+    from acs.io.export_file import export_contents, write_files
+
+    return write_files(
+        export_contents(export_controller(d), ("json", "mat", "h")), out, force=force
+    )
 
 
 def check_design(spec: DesignSpec, sc: Spacecraft, d: ControllerDesign) -> dict[str, Any]:

@@ -23,6 +23,7 @@ COMMANDS = (
     "import_nastran",
     "design",
     "verify",
+    "export",
     "report",
     "check",
 )

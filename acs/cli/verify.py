@@ -46,6 +46,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
     parser.add_argument("--seed", type=int, help="noise seed (default: the scenario's)")
+    parser.add_argument(
+        "--controller",
+        choices=("python", "c"),
+        default="python",
+        help="fly the Python controller (default) or its generated C code, compiled with the "
+        "system C compiler and loaded via ctypes (software in the loop, docs/flight-code.md)",
+    )
     add_progress_arg(parser)
 
 
@@ -202,6 +209,12 @@ def run(args: argparse.Namespace) -> int:
                     design.delay if scn.delay is None else scn.delay,
                 )
             )
+    if args.controller == "c":
+        from acs.export.sil import c_controller
+
+        jobs = [
+            (scn, c_controller(c, delay_s=(d or 0.0) * c.dt), a, s, d) for scn, c, a, s, d in jobs
+        ]
     summaries = []
     failed = False
     for scn, ctrl, act, sens, delay in jobs:

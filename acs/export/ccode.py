@@ -25,11 +25,34 @@ import numpy as np
 from numpy.typing import NDArray
 
 from acs.errors import AcsInputError
+from acs.export.discrete import ControllerExport
 from acs.io.export_file import c_array, c_double, c_identifier
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["linear_c_library"]
+__all__ = ["c_library", "linear_c_library"]
+
+
+def c_library(export: ControllerExport) -> dict[str, str]:
+    """The C library of an exported design (:func:`linear_c_library` of its flown
+    realisation); the MPC has none in this version."""
+    if export.flown != "state_space":
+        raise AcsInputError(
+            f"design {export.name!r}: C code generation of the {export.family} family is not "
+            f"available in this version (use --format json, mat or h for its data)"
+        )
+    ss = export.state_space
+    return linear_c_library(
+        export.name,
+        A=ss.A,
+        B=ss.B,
+        C=ss.C,
+        D=ss.D,
+        inputs=tuple(s.name for s in export.inputs),
+        outputs=tuple(s.name for s in export.outputs),
+        dt=export.dt,
+        delay_s=export.delay_s,
+    )
 
 
 def linear_c_library(

@@ -129,7 +129,7 @@ def c_controller(
     controller: object, *, build_dir: Path | None = None, delay_s: float = 0.0
 ) -> CController:
     """The C twin of ``controller`` (module docstring). ``build_dir``: where the sources and
-    the library go (default: a fresh temporary folder, left for inspection)."""
+    the library are kept (default: a temporary folder, removed once the library is loaded)."""
     if not isinstance(controller, LinearController):
         raise AcsInputError(
             f"--controller c: the controller {getattr(controller, 'name', controller)!r} is "
@@ -148,7 +148,10 @@ def c_controller(
         dt=float(ss.dt),
         delay_s=delay_s,
     )
-    if build_dir is None:
-        build_dir = Path(tempfile.mkdtemp(prefix=f"acs-sil-{name}-"))
-    lib = compile_shared(files, Path(build_dir), stem=name)
-    return CController(controller, lib, symbol=name)
+    if build_dir is not None:
+        lib = compile_shared(files, Path(build_dir), stem=name)
+        return CController(controller, lib, symbol=name)
+    # A loaded shared library stays mapped after its file is removed (POSIX).
+    with tempfile.TemporaryDirectory(prefix=f"acs-sil-{name}-") as tmp:
+        lib = compile_shared(files, Path(tmp), stem=name)
+        return CController(controller, lib, symbol=name)

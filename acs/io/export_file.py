@@ -23,14 +23,19 @@ import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from acs.errors import AcsInputError
 
+if TYPE_CHECKING:
+    from acs.export.discrete import ControllerExport
+
 __all__ = [
+    "FORMATS",
     "c_identifier",
+    "export_contents",
     "header_text",
     "json_text",
     "read_json",
@@ -217,3 +222,30 @@ def write_files(
             tmp.write_text(body, encoding="utf-8")
         tmp.replace(p)
     return paths
+
+
+#: ``--format`` choices of ``acs export``.
+FORMATS = ("json", "mat", "h", "c")
+
+
+def export_contents(export: ControllerExport, formats: tuple[str, ...]) -> dict[str, str | bytes]:
+    """``{file name: content}`` of ``export`` in ``formats`` (:data:`FORMATS`): ``json`` ->
+    ``controller.json``, ``mat`` -> ``controller.mat``, ``h`` -> ``<p>_constants.h``, ``c``
+    -> the C library ``<p>.c`` + ``<p>.h`` (:mod:`acs.export.ccode`)."""
+    bad = [f for f in formats if f not in FORMATS]
+    if bad:
+        raise AcsInputError(f"--format {bad[0]!r}: expected one of {', '.join(FORMATS)}")
+    tree = export.as_tree()
+    prefix = c_identifier(export.name).lower()
+    out: dict[str, str | bytes] = {}
+    if "json" in formats:
+        out["controller.json"] = json_text(tree)
+    if "mat" in formats:
+        out["controller.mat"] = mat_bytes(tree)
+    if "h" in formats:
+        out[f"{prefix}_constants.h"] = header_text(tree, prefix=prefix)
+    if "c" in formats:
+        from acs.export.ccode import c_library
+
+        out.update(c_library(export))
+    return out
