@@ -42,8 +42,21 @@ def test_modes_text(capsys):
 
 def test_linearise_writes_npz_and_mat(tmp_path, capsys):
     out = tmp_path / "lin.npz"
-    rc = main(["linearise", SEED, "--truncate", "modes=4", "--hinge-angle", "panel=30",
-               "--operating-point", "lvlh", "--out", str(out), "--json"])
+    rc = main(
+        [
+            "linearise",
+            SEED,
+            "--truncate",
+            "modes=4",
+            "--hinge-angle",
+            "panel=30",
+            "--operating-point",
+            "lvlh",
+            "--out",
+            str(out),
+            "--json",
+        ]
+    )
     assert rc == 0
     summary = json.loads(capsys.readouterr().out)
     data = np.load(out)
@@ -113,19 +126,24 @@ def test_simulate_csv_columns(tmp_path, capsys):
         ("schema_version = 1\n", "duration_s"),
         ("schema_version = 1\nduration_s = 1.0\ndurration = 2\n", "did you mean"),
         ("schema_version = 1\nduration_s = -1.0\n", "duration_s"),
-        ("schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_angle_deg = { wing = 1.0 }\n",
-         "wing"),
-        ("schema_version = 1\nduration_s = 1.0\n[[input]]\nt_start_s = 0.3\nt_end_s = 0.2\n",
-         "t_end_s"),
-        ("schema_version = 1\nduration_s = 1.0\n[initial]\nattitude_quat = [1, 1, 0, 0]\n",
-         "unit quaternion"),
+        (
+            "schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_angle_deg = { wing = 1.0 }\n",
+            "wing",
+        ),
+        (
+            "schema_version = 1\nduration_s = 1.0\n[[input]]\nt_start_s = 0.3\nt_end_s = 0.2\n",
+            "t_end_s",
+        ),
+        (
+            "schema_version = 1\nduration_s = 1.0\n[initial]\nattitude_quat = [1, 1, 0, 0]\n",
+            "unit quaternion",
+        ),
     ],
 )
 def test_simulate_bad_scenario(tmp_path, capsys, body, needle):
     scen = tmp_path / "s.toml"
     scen.write_text(body)
-    assert main(["simulate", SEED, "--scenario", str(scen), "--out",
-                 str(tmp_path / "r.csv")]) == 2
+    assert main(["simulate", SEED, "--scenario", str(scen), "--out", str(tmp_path / "r.csv")]) == 2
     err = capsys.readouterr().err
     assert needle in err and "Traceback" not in err
 
@@ -139,7 +157,11 @@ def test_simulate_reports_hinge_limit_crossing(tmp_path, capsys):
         "gravity_gradient = false\n"
         "[initial]\nhinge_angle_deg = { panel = 169.9 }\nhinge_rate_deg_s = { panel = 30.0 }\n"
     )
-    assert main(["simulate", SEED, "--scenario", str(scen), "--out", str(tmp_path / "r.csv"),
-                 "--json"]) == 0
+    assert (
+        main(
+            ["simulate", SEED, "--scenario", str(scen), "--out", str(tmp_path / "r.csv"), "--json"]
+        )
+        == 0
+    )
     summary = json.loads(capsys.readouterr().out)
     assert any("angle_limits" in w and "t = 0.05 s" in w for w in summary["warnings"])

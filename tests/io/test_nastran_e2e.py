@@ -154,8 +154,9 @@ def test_linear_model_carries_the_nastran_cantilever_frequencies(beam_model, nas
     q = slice(3, 3 + 10)
     f = np.sqrt(sla.eigh(so.K[q, q], so.M[q, q], eigvals_only=True)) / (2 * np.pi)
     np.testing.assert_allclose(np.sort(f), np.sort(nastran_hz), rtol=1e-12)
-    heavy = dataclasses.replace(sat, bus=dataclasses.replace(
-        sat.bus, mass=sat.bus.mass * 1e9, J=sat.bus.J * 1e9))
+    heavy = dataclasses.replace(
+        sat, bus=dataclasses.replace(sat.bus, mass=sat.bus.mass * 1e9, J=sat.bus.J * 1e9)
+    )
     lin_h, _ = linear_model(heavy)
     so = lin_h.second_order
     lam = np.sort(sla.eigh(so.K, so.M, eigvals_only=True))[3:]

@@ -52,18 +52,37 @@ def test_interface_description_gives_the_same_linear_model():
     model built from it warns that the q-dependence of inertia is dropped."""
     modes = random_nodal(np.random.default_rng(8), 12, 3)
     inv = invariants_from_nodal(modes)
-    iface = InterfaceModes(mass=inv.mass, S0=inv.S0, I0=inv.I0, M_q=inv.M_q, P_t=inv.P_t,
-                           P_r=inv.P_r, Omega=inv.Omega, zeta=inv.zeta)
+    iface = InterfaceModes(
+        mass=inv.mass,
+        S0=inv.S0,
+        I0=inv.I0,
+        M_q=inv.M_q,
+        P_t=inv.P_t,
+        P_r=inv.P_r,
+        Omega=inv.Omega,
+        zeta=inv.zeta,
+    )
     assert not invariants_from_interface(iface).complete
     bus = Bus(mass=300.0, J=np.diag([200.0, 250.0, 180.0]))
     out = []
     for data in (modes, iface):
-        sc = Spacecraft(name="x", bus=bus, appendages=(Appendage(
-            name="a", kind=AppendageKind.CLAMPED, point=[0.5, 0.2, 0.1],
-            C_b0=np.eye(3), modes=data),))
+        sc = Spacecraft(
+            name="x",
+            bus=bus,
+            appendages=(
+                Appendage(
+                    name="a",
+                    kind=AppendageKind.CLAMPED,
+                    point=[0.5, 0.2, 0.1],
+                    C_b0=np.eye(3),
+                    modes=data,
+                ),
+            ),
+        )
         plant = NonlinearPlant(sc)
         out.append((analytic_second_order(plant, trim(plant, OperatingPoint())), plant))
     for name in "MDKB":
-        np.testing.assert_allclose(getattr(out[0][0], name), getattr(out[1][0], name),
-                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            getattr(out[0][0], name), getattr(out[1][0], name), rtol=1e-12, atol=1e-12
+        )
     assert out[1][1].warnings and "drops" in out[1][1].warnings[0]

@@ -46,8 +46,9 @@ def test_mass_fraction_rule_reaches_target_with_fewest_modes():
     act_r = m_r.sum(axis=1) > 1e-12
     assert np.any(ft[active] < 0.9) or np.any(fr[act_r] < 0.9)
     # Kept + residual effective mass add up to the full sum (bookkeeping identity).
-    np.testing.assert_allclose(rep.fraction_t * inv.mass + rep.residual_mass_t,
-                               m_t.sum(axis=1), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        rep.fraction_t * inv.mass + rep.residual_mass_t, m_t.sum(axis=1), rtol=1e-12, atol=1e-12
+    )
 
 
 def test_unreachable_mass_fraction_keeps_all_and_says_so():
@@ -57,8 +58,9 @@ def test_unreachable_mass_fraction_keeps_all_and_says_so():
     assert "not reached" in rep.note
 
 
-@pytest.mark.parametrize("text", ["modes=-1", "modes=2.5", "freq_hz=0", "mass=1.5", "foo=3",
-                                  "modes", "mass=abc"])
+@pytest.mark.parametrize(
+    "text", ["modes=-1", "modes=2.5", "freq_hz=0", "mass=1.5", "foo=3", "modes", "mass=abc"]
+)
 def test_bad_rules_are_input_errors(text):
     with pytest.raises(AcsInputError):
         TruncationRule.parse(text)
@@ -71,11 +73,18 @@ def test_unknown_appendage_in_truncation():
 
 def test_truncated_linear_model_has_the_kept_states():
     lin, reports = linear_model(
-        seed_sat(), truncation=Truncation(default=TruncationRule.parse("modes=3"),
-                                          per_appendage={"panel": TruncationRule.parse("modes=2")}))
+        seed_sat(),
+        truncation=Truncation(
+            default=TruncationRule.parse("modes=3"),
+            per_appendage={"panel": TruncationRule.parse("modes=2")},
+        ),
+    )
     names = lin.sys.state_labels
     assert [n for n in names if n.startswith("antenna_q") and not n.endswith("_dot")] == [
-        "antenna_q1", "antenna_q2", "antenna_q3"]
+        "antenna_q1",
+        "antenna_q2",
+        "antenna_q3",
+    ]
     assert lin.sys.nstates == 6 + 2 + 2 * (3 + 2)
     assert [len(r.kept) for r in reports] == [3, 2]
 
