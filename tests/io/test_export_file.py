@@ -26,8 +26,10 @@ from acs.io.json_schema import validate
 from tests.export.conftest import BUNDLED, bundled
 
 # The variable names docs/flight-code.md documents for every design.
-TOP = ("format_version", "name", "family", "flown", "sample_time_s", "delay_s",
-       "delay_samples", "inputs", "input_units", "outputs", "output_units", "state_space")  # fmt: skip
+TOP = (
+    "format_version", "name", "family", "flown", "sample_time_s", "delay_s", "delay_samples",
+    "inputs", "input_units", "outputs", "output_units", "state_space",
+)  # fmt: skip
 
 
 @pytest.mark.parametrize("name", BUNDLED)
