@@ -96,6 +96,6 @@ def test_c_equals_python_on_recorded_flight(name: str, tmp_path: Path) -> None:
     Uc = np.array([c.step_vector(y) for y in Y])
     assert Y.shape[0] >= 1000  # a full scenario at 10 Hz
     # 1e-12 relative to the peak command: the C and numpy sums differ in order only
-    # (measured <= 3e-16)
+    # (measured <= 4e-16)
     err = np.abs(Uc - U).max() / np.abs(U).max()
     assert err <= 1e-12, err
