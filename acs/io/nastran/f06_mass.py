@@ -4,11 +4,19 @@ Layout after the title: optional ``DEGREES OF FREEDOM SET = G``, ``REFERENCE POI
 ``M O`` with six ``*``-bracketed rows, ``S`` (3 rows), the ``MASS AXIS SYSTEM (S)`` table
 (rows X, Y, Z: mass and three C.G. coordinates), ``I(S)`` (3 rows), ``I(Q)`` (3 rows, one
 value each) and ``Q`` (3 rows).
+
+NX prints the weight check of a reduced set (N, F, A, ...) with the ``M O`` matrix only,
+followed by a ``CHANGE WITH RESPECT TO G-SET RIGID BODY MASS/WEIGHT`` block of six
+``*``-bracketed rows holding one percentage each (``0 %``). Such a block is read as a
+:class:`MassProperties` whose S, mass, C.G. and inertia entries are NaN: the importer takes
+the mass properties from the G set (or the GPWG) and never from a reduced set.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from acs.errors import DataFileError
 
 from acs.io.nastran._lines import error, is_int_token, printed_floats
 from acs.io.nastran.f06_pages import F06Document
@@ -54,6 +62,16 @@ class _Cursor:
             f"expected {label!r} in the {self.what} that starts at line {self.title_line + 1}",
         )
 
+    def peek(self) -> str:
+        """The text of the next content line without consuming it (``""`` at the end)."""
+        i = self.i
+        try:
+            return self.next()[1]
+        except DataFileError:
+            return ""
+        finally:
+            self.i = i
+
     def star_rows(self, count: int, width: int | None) -> np.ndarray:
         """``count`` rows ``* a b c ... *``; ``width`` numbers each (None: one, diagonal)."""
         rows = []
@@ -97,6 +115,8 @@ def parse_mass_table(doc: F06Document, t: int, kind: str) -> tuple[MassPropertie
     reference = int(ref_tok[0])
     cur.find("M O")
     MO = cur.star_rows(6, 6)
+    if dof_set not in (None, "G") and not _is_label(cur.peek(), "S"):
+        return _reduced_set(doc, cur, t, kind, dof_set, reference, MO), cur.i
     cur.find("S")
     S = cur.star_rows(3, 3)
     cur.find("DIRECTION")
@@ -132,3 +152,52 @@ def parse_mass_table(doc: F06Document, t: int, kind: str) -> tuple[MassPropertie
         source=doc.where(t),
     )
     return props, cur.i
+
+
+def _is_label(text: str, label: str) -> bool:
+    return text == label or text.startswith(label + " ")
+
+
+#: Title of the NX block that follows the M O matrix of a reduced-set weight check.
+_CHANGE = "CHANGE WITH RESPECT TO G-SET"
+
+
+def _reduced_set(
+    doc: F06Document,
+    cur: _Cursor,
+    t: int,
+    kind: str,
+    dof_set: str,
+    reference: int,
+    MO: np.ndarray,
+) -> MassProperties:
+    """NX reduced-set block: ``M O`` then an optional percentage-change block (guide §5)."""
+    if cur.peek().startswith(_CHANGE):
+        cur.next()
+        for _ in range(6):
+            i, text = cur.next()
+            if not (text.startswith("*") and text.endswith("*")):
+                raise error(
+                    doc.source,
+                    i + 1,
+                    f"expected a '* ... %  *' row of the {_CHANGE} block of the weight check "
+                    f"output that starts at line {t + 1}",
+                )
+            try:
+                printed_floats([tok for tok in text.strip("*").replace("%", " ").split()])
+            except ValueError as exc:
+                raise error(doc.source, i + 1, f"malformed percentage row ({exc})") from None
+    nan3, nan33 = np.full(3, np.nan), np.full((3, 3), np.nan)
+    return MassProperties(
+        kind=kind,
+        dof_set=dof_set,
+        reference_point=reference,
+        MO=MO,
+        S=nan33,
+        mass=nan3,
+        cg=nan33,
+        IS=nan33,
+        IQ=nan3,
+        Q=nan33,
+        source=doc.where(t),
+    )

@@ -137,6 +137,9 @@ class MassProperties:
     IQ : (3,) principal inertias.
     Q : (3, 3) principal axes.
     source : ``file:line`` of the title.
+
+    An NX weight check of a reduced set (N, F, A) prints only MO: S, mass, cg, IS, IQ and
+    Q are then NaN (guide §5).
     """
 
     kind: str
