@@ -96,7 +96,9 @@ _HINGE_KEYS = (
     "phi_ref_deg",
     "angle_limits_deg",
 )
-_SOURCES = ("file", "beam", "panel", "interface", "interface_file")
+_SOURCES = ("file", "beam", "panel", "interface", "interface_file", "rigid")
+#: Keys of a rigid appendage (mass, centre of mass, inertia about it; no modes).
+_RIGID_KEYS = ("mass_kg", "com_m", "inertia_kgm2")
 _BEAM_KEYS = (
     "length_m",
     "n_elements",
@@ -217,8 +219,10 @@ def check_mass_orthonormal(modes: NodalModes, *, rtol: float = ORTHONORMAL_RTOL)
 
     The error of pair ``(i, j)`` is ``|M_ij| / sqrt(M_ii M_jj)`` off the diagonal and
     ``|M_ii - 1|`` on it; the worst pair (1-based mode numbers) is named if it exceeds
-    ``rtol``.
+    ``rtol``. A rigid appendage (no modes) passes.
     """
+    if modes.n_modes == 0:
+        return
     with np.errstate(all="ignore"):
         Mq = modes.modal_mass()
         if not np.all(np.isfinite(Mq)):
@@ -433,6 +437,8 @@ def _read_modal_data(t: Table, *, zeta: float, base_dir: Path) -> NodalModes | I
         return _read_interface(sub, zeta=zeta)
     elif source == "interface":
         return _read_interface(t.table("interface"), zeta=zeta)
+    elif source == "rigid":
+        return _read_rigid(t.table("rigid"))
     else:
         modes = _generate(t.table(source), source, zeta=zeta)
     try:
@@ -460,24 +466,30 @@ def _read_nodal_file(path: Path, t: Table, *, zeta: float) -> NodalModes:
 def _read_interface(t: Table, *, zeta: float) -> InterfaceModes:
     t.check_keys(
         INTERFACE_KEYS,
-        required=(
-            "mass_kg",
-            "first_moment_kgm",
-            "inertia_kgm2",
-            "participation_t",
-            "participation_r",
-            "frequencies_hz",
-        ),
+        required=("mass_kg", "first_moment_kgm", "inertia_kgm2", "frequencies_hz"),
     )
-    freqs = t.array("frequencies_hz", (None,))
+    if t.data.get("frequencies_hz") == []:
+        extra = [k for k in ("modal_mass", "participation_t", "participation_r", "damping")
+                 if t.has(k) and t.data[k] not in ([], [[], [], []])]  # fmt: skip
+        if extra:
+            raise t.error(
+                f"{t.name(extra[0])} given but frequencies_hz = [] (a rigid appendage, no modes)"
+            )
+    else:
+        for key in ("participation_t", "participation_r"):
+            if not t.has(key):
+                raise t.error(f"missing required key {t.name(key)!r}")
+    # frequencies_hz = [] is a rigid appendage: no modes, no participation factors needed.
+    rigid = t.data.get("frequencies_hz") == []
+    freqs = np.zeros(0) if rigid else t.array("frequencies_hz", (None,))
     n = freqs.size
     mass = t.number("mass_kg", positive=True)
     S0 = t.array("first_moment_kgm", (3,))
     I0 = _inertia(t, "inertia_kgm2")
     try:
-        M_q = t.array("modal_mass", (n, n), default=np.eye(n))
-        P_t = t.array("participation_t", (3, n))
-        P_r = t.array("participation_r", (3, n))
+        M_q = np.eye(0) if rigid else t.array("modal_mass", (n, n), default=np.eye(n))
+        P_t = np.zeros((3, 0)) if rigid else t.array("participation_t", (3, n))
+        P_r = np.zeros((3, 0)) if rigid else t.array("participation_r", (3, n))
         damping = t.array("damping", (n,), default=np.full(n, zeta))
     except ModelError as exc:
         if "shape" not in exc.detail:
@@ -512,6 +524,31 @@ def _read_interface(t: Table, *, zeta: float) -> InterfaceModes:
         )
     except ModelError as exc:
         raise exc.located(f"{t.where}: {t.prefix.rstrip('.')}" if t.prefix else t.where) from None
+
+
+def _read_rigid(t: Table) -> InterfaceModes:
+    """A rigid appendage: mass, centre of mass from the interface point, inertia about it."""
+    t.check_keys(_RIGID_KEYS, required=_RIGID_KEYS)
+    mass = t.number("mass_kg", positive=True)
+    c = t.array("com_m", (3,))
+    I_c = _inertia(t, "inertia_kgm2")
+    with np.errstate(all="ignore"):
+        I0 = I_c + mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
+    if not np.all(np.isfinite(I0)):
+        raise t.error(f"{t.name('com_m')} = {show(c)} m gives a non-finite inertia")
+    try:
+        return InterfaceModes(
+            mass=mass,
+            S0=mass * c,
+            I0=I0,
+            M_q=np.eye(0),
+            P_t=np.zeros((3, 0)),
+            P_r=np.zeros((3, 0)),
+            Omega=np.zeros(0),
+            zeta=np.zeros(0),
+        )
+    except ModelError as exc:
+        raise exc.located(t.where) from None
 
 
 def _generate(t: Table, source: str, *, zeta: float) -> NodalModes:

@@ -75,7 +75,8 @@ def read_nodal_csv(path: Path, *, default_zeta: float = DEFAULT_ZETA) -> NodalMo
                     )
                 if fields_key in fields:
                     raise DataFileError(f"line {lineno}: {fields_key} given twice", where=where)
-                cells = [c.strip() for c in m.group(2).split(",")]
+                # An empty list (``# frequencies_hz =``) is a rigid appendage: no modes.
+                cells = [c.strip() for c in m.group(2).split(",")] if m.group(2).strip() else []
                 fields[fields_key] = [
                     _csv_float(c, f"line {lineno}: {fields_key}", where) for c in cells
                 ]
@@ -204,7 +205,7 @@ def _csv_columns(header: list[str], *, n: int, where: str) -> dict[str, int]:
 
 def _csv_modes(values: FloatArray, col: dict[str, int], kind: str, n: int) -> FloatArray:
     idx = [[col[f"{kind}{a}_mode{k}"] for k in range(1, n + 1)] for a in (1, 2, 3)]
-    return values[:, np.array(idx)]  # (N, 3, n)
+    return values[:, np.array(idx, dtype=np.int64).reshape(3, n)]  # (N, 3, n)
 
 
 def _csv_float(cell: str, name: str, where: str) -> float:

@@ -291,7 +291,7 @@ class NonlinearPlant:
             "invariants; the nonlinear model drops the dependence of its inertia on the "
             "modal coordinates"
             for p in self.parts
-            if not p.inv.complete
+            if not p.inv.complete and p.inv.n_modes  # a rigid appendage loses nothing
         )
         self._build()
 
