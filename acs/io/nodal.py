@@ -61,6 +61,7 @@ def nodal_from_arrays(
         raise DataFileError(
             f"unknown arrays {unknown}; allowed {list(_REQUIRED + _OPTIONAL)}", where=where
         )
+    _check_magnitudes(arrays, where)
     try:
         freqs = np.asarray(arrays["frequencies_hz"], dtype=float).reshape(-1)
         n = freqs.size
@@ -98,6 +99,26 @@ def nodal_from_arrays(
         raise exc.located(where) from None
     except (TypeError, ValueError) as exc:
         raise DataFileError(f"malformed arrays ({exc})", where=where) from None
+
+
+def _check_magnitudes(arrays: dict[str, np.ndarray], where: str) -> None:
+    """Every numeric array finite with |x| <= 1e100 (the model-file rule), named if not."""
+    from acs.io.toml_schema import MAX_MAGNITUDE
+
+    for name, arr in arrays.items():
+        a = np.asarray(arr)
+        if a.dtype.kind not in "fiub":
+            raise DataFileError(f"array {name!r} must be numeric, got dtype {a.dtype}", where=where)
+        if a.dtype.kind != "f":
+            continue
+        bad = ~np.isfinite(a) | (np.abs(a) > MAX_MAGNITUDE)
+        if np.any(bad):
+            idx = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise DataFileError(
+                f"array {name!r} must hold finite numbers with |x| <= {MAX_MAGNITUDE:g}, got "
+                f"{a[idx]!r} at index {idx}",
+                where=where,
+            )
 
 
 def write_nodal_npz(path: Path, modes: NodalModes, *, generalised_masses: bool = False) -> None:

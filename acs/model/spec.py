@@ -213,10 +213,45 @@ class InterfaceModes:
         # The inertia about the interface must dominate the point-mass inertia of the CoM.
         c = self.S0 / mass
         check_inertia(I0 - mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c)), "inertia about CoM")
+        check_free_body_mass(self)
 
     @property
     def n_modes(self) -> int:
         return int(self.Omega.size)
+
+
+def check_free_body_mass(data: InterfaceModes, *, rtol: float = 1e-6) -> None:
+    """Raise :class:`ModelError` unless the appendage's own mass matrix is positive semi-definite.
+
+    In the coordinates (interface velocity, rotation rate, modal rates) the kinetic energy of
+    the free appendage is ``1/2 x^T M x`` with ``M = [[m I, -[S0 x], P_t], [[S0 x], I0, P_r],
+    [P_t^T, P_r^T, M_q]]``, a Gram matrix ``sum m_i B_i^T B_i``: participation factors that
+    make it indefinite (more effective mass than mass) describe no structure, and the coupled
+    mass matrix of the spacecraft would not be positive definite. Checked on the matrix
+    scaled to a unit diagonal, to ``rtol`` (interface data printed to 7 digits: 1e-6).
+    """
+    n = data.n_modes
+    M = np.zeros((6 + n, 6 + n))
+    M[:3, :3] = data.mass * np.eye(3)
+    M[:3, 3:6] = -skew(data.S0)
+    M[3:6, :3] = skew(data.S0)
+    M[3:6, 3:6] = data.I0
+    M[:3, 6:], M[3:6, 6:] = data.P_t, data.P_r
+    M[6:, :3], M[6:, 3:6] = data.P_t.T, data.P_r.T
+    M[6:, 6:] = data.M_q
+    d = np.sqrt(np.abs(np.diag(M)))
+    if np.any(d == 0.0):
+        return  # a zero diagonal is reported by the modal-mass and inertia checks
+    with np.errstate(all="ignore"):
+        Ms = M / np.outer(d, d)
+        lam = np.linalg.eigvalsh(0.5 * (Ms + Ms.T)) if np.all(np.isfinite(Ms)) else None
+    if lam is None or lam[0] < -rtol:
+        got = "not finite" if lam is None else f"smallest scaled eigenvalue {lam[0]:.3g}"
+        raise ModelError(
+            "the participation factors do not fit the mass and inertia: the appendage mass "
+            "matrix [[m, S0, P_t], [S0, I0, P_r], [P_t^T, P_r^T, M_q]] is not positive "
+            f"semi-definite ({got}; the modal effective masses exceed the appendage's)"
+        )
 
 
 def _check_freq_damping(Omega: FloatArray, zeta: FloatArray) -> None:
@@ -296,6 +331,7 @@ class Appendage:
                 if lim[0] >= lim[1]:
                     raise ModelError(f"angle_limits must be increasing, got {lim.tolist()}")
                 object.__setattr__(self, "phi_limits", lim)
+            _check_hinge_inertia(self)
         elif self.axis is not None or self.k_spring or self.c_damper:
             raise ModelError("a clamped appendage has no hinge axis, spring or damper")
         for out, node in self.pointing_nodes.items():
@@ -322,6 +358,51 @@ class Appendage:
     @property
     def n_modes(self) -> int:
         return self.modes.n_modes
+
+
+def _check_hinge_inertia(app: Appendage) -> None:
+    """The hinge angle and the modes must carry inertia of their own.
+
+    With the bus held, the appendage moves in (hinge rate, modal rates) with the mass matrix
+    ``[[e^T I0 e, e^T P_r], [P_r^T e, M_q]]`` (appendage axes, about the hinge point). It
+    must be positive definite, or the coupled mass matrix of the spacecraft is singular
+    (e.g. point masses on the hinge axis and no rotary inertia).
+    """
+    data = app.modes
+    if isinstance(data, NodalModes):
+        r, m = data.r, data.m
+        I0 = np.einsum("i,ij->", m, r * r) * np.eye(3) - np.einsum("i,ia,ib->ab", m, r, r)
+        if data.j is not None:
+            I0 = I0 + data.j.sum(axis=0)
+        A = data.phi_t
+        P_r = np.einsum("i,iak->ak", m, np.cross(r[:, :, None], A, axis=1))
+        if data.j is not None and data.phi_r is not None:
+            P_r = P_r + np.einsum("iab,ibk->ak", data.j, data.phi_r)
+        M_q = data.modal_mass()
+    else:
+        I0, P_r, M_q = data.I0, data.P_r, data.M_q
+    e = app.C_b0.T @ app.axis
+    n = M_q.shape[0]
+    M = np.empty((1 + n, 1 + n))
+    M[0, 0] = e @ I0 @ e
+    M[0, 1:] = M[1:, 0] = e @ P_r
+    M[1:, 1:] = M_q
+    with np.errstate(all="ignore"):
+        d = np.sqrt(np.abs(np.diag(M)))
+        ok = np.all(np.isfinite(M)) and d[0] > 0.0 and np.all(d > 0.0)
+        if ok:
+            ok = np.linalg.eigvalsh(M / np.outer(d, d))[0] > 1e-9
+    if not ok and not M[0, 0] > 0.0:
+        raise ModelError(
+            f"no inertia about the hinge axis {app.axis.tolist()}: e^T I e = {M[0, 0]:.6g} "
+            "kg m^2 about the hinge point; masses on the hinge axis need rotary inertia"
+        )
+    if not ok:
+        raise ModelError(
+            f"the hinge mass matrix [[e^T I e, e^T P_r], [P_r^T e, M_q]] is singular: a "
+            f"combination of the modes is a rigid rotation about the hinge axis "
+            f"{app.axis.tolist()} (cantilever modes must not move the clamped interface)"
+        )
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -78,6 +78,10 @@ def printed_floats(tokens: list[str]) -> list[float]:
     return [printed_float(t) for t in tokens]
 
 
+#: Nastran integers (grid, point, mode ids) are 32-bit: anything longer is not an id.
+MAX_ID = 2**31 - 1
+
+
 def is_int_token(token: str) -> bool:
-    """True for an unsigned decimal integer (ASCII digits only)."""
-    return token.isascii() and token.isdecimal()
+    """True for an unsigned decimal integer (ASCII digits only) that fits a Nastran id."""
+    return token.isascii() and token.isdecimal() and len(token) <= 10 and int(token) <= MAX_ID

@@ -80,6 +80,8 @@ class Card:
             return default
         if not _INTEGER.fullmatch(s):
             raise self.fail(k, f"field {label} must be an integer, got {s!r}")
+        if len(s) > 11 or abs(int(s)) > 2**31 - 1:
+            raise self.fail(k, f"field {label} = {s[:24]!r} exceeds the 32-bit integer range")
         return int(s)
 
     def real(self, k: int, label: str, default: float | None = None) -> float:

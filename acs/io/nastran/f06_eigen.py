@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acs.io.nastran._lines import error, is_int_token, printed_float, printed_floats
+from acs.io.nastran._lines import MAX_ID, error, is_int_token, printed_float, printed_floats
 from acs.io.nastran.f06_pages import F06Document
 from acs.io.nastran.results import EigenvalueTable, Eigenvectors, ResultKey
 
@@ -184,6 +184,9 @@ def parse_vector_block(
         tok = lines[i].split()
         nt = len(tok)
         if nt >= 3 and tok[1] in _POINT_TYPES and tok[0].isdecimal():
+            if not is_int_token(tok[0]):
+                raise error(doc.source, i + 1, f"point id {tok[0][:24]!r} is not a Nastran id "
+                            f"(an integer up to {MAX_ID})")  # fmt: skip
             k = nt - 2
             if k != 6 and (k > 6 or tok[1] not in _PACKED_TYPES):
                 raise error(
