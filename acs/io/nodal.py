@@ -111,14 +111,15 @@ def _check_magnitudes(arrays: dict[str, np.ndarray], where: str) -> None:
             raise DataFileError(f"array {name!r} must be numeric, got dtype {a.dtype}", where=where)
         if a.dtype.kind != "f":
             continue
-        bad = ~np.isfinite(a) | (np.abs(a) > MAX_MAGNITUDE)
-        if np.any(bad):
-            idx = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise DataFileError(
-                f"array {name!r} must hold finite numbers with |x| <= {MAX_MAGNITUDE:g}, got "
-                f"{a[idx]!r} at index {idx}",
-                where=where,
-            )
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(a)
+            big = np.abs(np.where(bad, 0.0, a)) > MAX_MAGNITUDE
+        for mask, rule in ((bad, "be finite"), (big, f"have |x| <= {MAX_MAGNITUDE:g}")):
+            if np.any(mask):
+                idx = tuple(int(i) for i in np.argwhere(mask)[0])
+                raise ModelError(
+                    f"{name} must {rule}, got {float(a[idx])!r} at index {idx}", where=where
+                )
 
 
 def write_nodal_npz(path: Path, modes: NodalModes, *, generalised_masses: bool = False) -> None:
