@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import numpy as np
 from acs.cli.common import ProgressBar, output_path, print_json
 from acs.io.model_file import load_model
 from acs.io.openloop_file import load_openloop
-from acs.sim.open_loop import simulate_open_loop
+from acs.sim.open_loop import OpenLoopFailure, simulate_open_loop
 
 NAME = "simulate"
 HELP = "open-loop nonlinear simulation with piecewise-constant inputs (CSV output)"
@@ -41,7 +42,13 @@ def run(args: argparse.Namespace) -> int:
         run_ = replace(run_, step=args.step)
     t0 = time.perf_counter()
     bar = ProgressBar("simulate", mode="never" if args.json else "auto", after=2.0)
-    res = simulate_open_loop(plant, run_, progress=lambda done, total: bar(done / max(total, 1)))
+    try:
+        res = simulate_open_loop(
+            plant, run_, progress=lambda done, total: bar(done / max(total, 1))
+        )
+    except OpenLoopFailure as exc:
+        print(f"acs simulate: simulation failed: {args.scenario}: {exc}", file=sys.stderr)
+        return 1
     elapsed = time.perf_counter() - t0
     names, data = res.columns()
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.errors import DataFileError, ModelError
+from acs.errors import AcsInputError, DataFileError, ModelError
 from acs.io.model_file import dcm_from_zyx_deg
 from acs.io.nodal_csv import read_text
 from acs.io.toml_schema import Table
@@ -150,7 +150,7 @@ class OpenLoopScenario:
                 step=top.number("integrator_step_s", default=0.0025, positive=True),
                 segments=tuple(segments),
             )
-        except ModelError as exc:
+        except AcsInputError as exc:
             raise exc.located(self.where) from None
         return plant, run
 

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acs.errors import AcsInputError
+from acs.errors import AcsError, AcsInputError
+from acs.sim.budget import check_budget
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
 from acs.sim.dynamics import plant_dynamics
@@ -48,6 +49,12 @@ class OpenLoopRun:
             raise AcsInputError(
                 f"output_step {self.output_step} s exceeds duration {self.duration} s"
             )
+        check_budget(
+            duration=self.duration,
+            step=self.step,
+            step_field="integrator_step_s (or --step)",
+            output_step=self.output_step,
+        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -94,6 +101,34 @@ def _inputs_at(run: OpenLoopRun, t: float, nw: int) -> np.ndarray:
     return w
 
 
+class OpenLoopFailure(AcsError):
+    """The integration produced a non-finite state: the time and the state are named."""
+
+    def __init__(self, message: str, *, t: float, state: dict[str, float]) -> None:
+        self.t, self.state = t, state
+        shown = list(state.items())[:12]
+        detail = ", ".join(f"{k} = {v:.6g}" for k, v in shown)
+        more = f", ... ({len(state)} states)" if len(state) > len(shown) else ""
+        super().__init__(f"t = {t:.6g} s: {message} (state: {detail}{more})")
+
+
+def _check_finite(x: np.ndarray, prev: np.ndarray | None, t: float, names: tuple[str, ...]) -> None:
+    """Stop the run at the first non-finite state, naming it and the last finite state."""
+    if np.all(np.isfinite(x)):
+        return
+    bad = [names[i] for i in np.flatnonzero(~np.isfinite(x))]
+    if prev is None:
+        raise OpenLoopFailure(
+            f"the initial state is not finite in {bad[:6]}", t=t, state=dict(zip(names, x.tolist()))
+        )
+    raise OpenLoopFailure(
+        f"the state became non-finite in {bad[:6]}{' ...' if len(bad) > 6 else ''} (inputs or "
+        "initial conditions far beyond the model's range?); last finite state",
+        t=t,
+        state=dict(zip(names, prev.tolist(), strict=True)),
+    )
+
+
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
@@ -129,9 +164,13 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     X = np.empty((n_out + 1, L.nx))
     W = np.empty((n_out + 1, L.nw))
     X[0] = run.x0
+    names = tuple(L.state_names())
+    _check_finite(X[0], None, 0.0, names)
     for k in range(n_out):
         W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
-        X[k + 1] = integ.advance(X[k], W[k], sub)[:, -1]
+        with np.errstate(all="ignore"):
+            X[k + 1] = integ.advance(X[k], W[k], sub)[:, -1]
+        _check_finite(X[k + 1], X[k], float(t[k + 1]), names)
         if progress is not None:
             progress(k + 1, n_out)
     W[n_out] = _inputs_at(run, t[n_out] + 1e-12, L.nw)
@@ -141,6 +180,15 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     T, V = (np.array(a).ravel() for a in fe(X.T))
     E[:] = T + V
     H[:] = np.array(plant.f_momentum.map(n_out + 1)(X.T)).T
+    bad = np.flatnonzero(~np.isfinite(E) | ~np.all(np.isfinite(H), axis=1))
+    if bad.size:
+        k = int(bad[0])
+        raise OpenLoopFailure(
+            "the total energy or angular momentum is not finite (the state overflows the "
+            "energy terms)",
+            t=float(t[k]),
+            state=dict(zip(names, X[k].tolist(), strict=True)),
+        )
     crossings = {}
     hinged = [p.spec for p in plant.parts if p.spec.hinged]
     for i, app in enumerate(hinged):

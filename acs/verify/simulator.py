@@ -36,6 +36,7 @@ from acs.errors import AcsError, AcsInputError
 from acs.model.attitude import FloatArray, nlerp, qconj, qmul, rotate_inverse, to_rotvec
 from acs.model.nonlinear import Formulation, NonlinearPlant
 from acs.model.spec import Spacecraft
+from acs.sim.budget import check_budget
 from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.verify.actuators import ActuatorSet, IdealTorque, ReactionWheels
 from acs.verify.controller import Command, Controller, Measurement, command_names, measurement_names
@@ -185,6 +186,16 @@ def simulate_closed_loop(
     dt = float(getattr(controller, "dt", np.nan))
     if not (np.isfinite(dt) and dt > 0.0):
         raise AcsInputError(f"controller sample period must be > 0 s, got {dt}")
+    settings = scenario.integrator
+    h_max = dt if settings.max_step is None else min(settings.max_step, dt)
+    check_budget(
+        duration=scenario.duration,
+        step=h_max,
+        step_field="the integrator step (integrator.max_step_s, else the sample period)",
+        output_step=dt,
+        output_field="the controller sample period",
+        where=scenario.source,
+    )
     check_scenario(sc, scenario, actuators)
     wheels = actuators.wheels
     plant, dyn = build_plant(
@@ -193,8 +204,6 @@ def simulate_closed_loop(
     PL = plant.layout
     cl = ClosedLoopDynamics(plant, dyn, actuators)
     AL = cl.layout
-    settings = scenario.integrator
-    h_max = dt if settings.max_step is None else min(settings.max_step, dt)
     segments = interval_segments(dt, delay, h_max)
     if settings.method is IntegrationMethod.SOLVE_IVP:
         integ: IntervalIntegrator | SolveIvpIntegrator = SolveIvpIntegrator(
