@@ -15,6 +15,7 @@ file (exit 2). Only :func:`write_baseline` writes it, and only when asked
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import math
@@ -24,7 +25,7 @@ from typing import Any
 
 from acs.design.spec import DesignSpec
 from acs.errors import AcsInputError
-from acs.review.baseline import BaselineValues
+from acs.review.baseline import DEFAULT_TOLERANCES, BaselineValues
 
 BASELINE_SCHEMA = "acs.baseline/1"
 #: Suffixes of the data files a model may name (hashed with the inputs).
@@ -104,9 +105,41 @@ def baseline_path(spec: DesignSpec) -> Path:
     return src.with_name(src.stem + ".baseline.json")
 
 
+#: Top-level keys of a baseline document.
+_BASELINE_KEYS = ("schema", "design", "acs_version", "design_sha256", "values", "senses",
+                  "quantities")  # fmt: skip
+#: Loop groups of the margin keys ``<group>.<loop>.<quantity>`` (requirements: ``req.<id>``).
+_MARGIN_GROUPS = ("input", "output", "io", "flexible")
+
+
+def _check_value_key(key: str, where: str) -> None:
+    """A baseline key is ``req.<id>`` or ``<group>.<loop>.<quantity>`` with a known quantity."""
+    parts = key.split(".")
+    if len(parts) == 2 and parts[0] == "req" and parts[1]:
+        return
+    if len(parts) == 3 and parts[0] in _MARGIN_GROUPS and parts[1] and parts[2] in DEFAULT_TOLERANCES:
+        return
+    hint = ""
+    if len(parts) == 3 and parts[0] in _MARGIN_GROUPS:
+        close = difflib.get_close_matches(parts[2], list(DEFAULT_TOLERANCES), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise AcsInputError(
+        f"values: unknown key {key!r}{hint}; keys are req.<id> or "
+        f"{'|'.join(_MARGIN_GROUPS)}.<loop>.<quantity>, quantity one of "
+        f"{', '.join(DEFAULT_TOLERANCES)}",
+        where=where,
+    )
+
+
 def _num(v: object, where: str, key: str) -> float:
     if isinstance(v, bool):
         raise AcsInputError(f"values.{key} must be a number, got {v!r}", where=where)
+    if isinstance(v, float) and math.isnan(v):
+        raise AcsInputError(
+            f"values.{key} is NaN: a NaN baseline would disable this regression check "
+            "(regenerate the baseline with acs check --update-baseline)",
+            where=where,
+        )
     if isinstance(v, int | float):
         return float(v)
     if v in ("inf", "-inf"):
@@ -134,16 +167,30 @@ def read_baseline(path: Path, *, design: str) -> BaselineValues:
         raise AcsInputError(
             f"baseline of design {doc.get('design')!r}, not {design!r}", where=where
         )
+    for key in doc:
+        if key not in _BASELINE_KEYS:
+            close = difflib.get_close_matches(str(key), _BASELINE_KEYS, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f"; allowed: {', '.join(_BASELINE_KEYS)}"
+            raise AcsInputError(f"unknown key {key!r}{hint}", where=where)
     values = doc.get("values")
     if not isinstance(values, dict):
         raise AcsInputError("'values' must be an object of numbers", where=where)
+    for k in values:
+        _check_value_key(str(k), where)
     vals = {str(k): _num(v, where, str(k)) for k, v in values.items()}
     senses = doc.get("senses", {})
     quantities = doc.get("quantities", {})
-    if not isinstance(senses, dict) or any(s not in ("min", "max") for s in senses.values()):
+    if not isinstance(senses, dict):
         raise AcsInputError("'senses' must map keys to 'min' or 'max'", where=where)
+    for k, sense in senses.items():
+        if sense not in ("min", "max"):
+            raise AcsInputError(f"senses.{k} must be 'min' or 'max', got {sense!r}", where=where)
     if not isinstance(quantities, dict):
         raise AcsInputError("'quantities' must be an object", where=where)
+    for name, table in (("senses", senses), ("quantities", quantities)):
+        for k in table:
+            if k not in values:
+                raise AcsInputError(f"{name}: key {k!r} is not in 'values'", where=where)
     return BaselineValues(
         values=vals,
         senses={str(k): str(v) for k, v in senses.items()},
