@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -32,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     # heavy imports only when the command runs (``acs --help`` stays fast)
     from acs.io.model_file import load_model
     from acs.io.openloop_file import load_openloop
-    from acs.sim.open_loop import simulate_open_loop
+    from acs.sim.open_loop import OpenLoopFailure, simulate_open_loop
 
     out = output_path(args.out, force=args.force, suffixes=(".csv",))
     sc = load_model(Path(args.model))
@@ -43,7 +44,13 @@ def run(args: argparse.Namespace) -> int:
         run_ = replace(run_, step=args.step)
     t0 = time.perf_counter()
     bar = ProgressBar("simulate", mode="never" if args.json else "auto", after=2.0)
-    res = simulate_open_loop(plant, run_, progress=lambda done, total: bar(done / max(total, 1)))
+    try:
+        res = simulate_open_loop(
+            plant, run_, progress=lambda done, total: bar(done / max(total, 1))
+        )
+    except OpenLoopFailure as exc:
+        print(f"acs simulate: simulation failed: {args.scenario}: {exc}", file=sys.stderr)
+        return 1
     elapsed = time.perf_counter() - t0
     names, data = res.columns()
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -61,6 +61,7 @@ def nodal_from_arrays(
         raise DataFileError(
             f"unknown arrays {unknown}; allowed {list(_REQUIRED + _OPTIONAL)}", where=where
         )
+    _check_magnitudes(arrays, where)
     try:
         freqs = np.asarray(arrays["frequencies_hz"], dtype=float).reshape(-1)
         n = freqs.size
@@ -98,6 +99,27 @@ def nodal_from_arrays(
         raise exc.located(where) from None
     except (TypeError, ValueError) as exc:
         raise DataFileError(f"malformed arrays ({exc})", where=where) from None
+
+
+def _check_magnitudes(arrays: dict[str, np.ndarray], where: str) -> None:
+    """Every numeric array finite with |x| <= 1e100 (the model-file rule), named if not."""
+    from acs.io.toml_schema import MAX_MAGNITUDE
+
+    for name, arr in arrays.items():
+        a = np.asarray(arr)
+        if a.dtype.kind not in "fiub":
+            raise DataFileError(f"array {name!r} must be numeric, got dtype {a.dtype}", where=where)
+        if a.dtype.kind != "f":
+            continue
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(a)
+            big = np.abs(np.where(bad, 0.0, a)) > MAX_MAGNITUDE
+        for mask, rule in ((bad, "be finite"), (big, f"have |x| <= {MAX_MAGNITUDE:g}")):
+            if np.any(mask):
+                idx = tuple(int(i) for i in np.argwhere(mask)[0])
+                raise ModelError(
+                    f"{name} must {rule}, got {float(a[idx])!r} at index {idx}", where=where
+                )
 
 
 def write_nodal_npz(path: Path, modes: NodalModes, *, generalised_masses: bool = False) -> None:

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acs.errors import AcsInputError
+from acs.errors import AcsError, AcsInputError
+from acs.sim.budget import check_budget
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
 from acs.sim.dynamics import PlantDynamics, plant_dynamics
@@ -49,6 +50,12 @@ class OpenLoopRun:
             raise AcsInputError(
                 f"output_step {self.output_step} s exceeds duration {self.duration} s"
             )
+        check_budget(
+            duration=self.duration,
+            step=self.step,
+            step_field="integrator_step_s (or --step)",
+            output_step=self.output_step,
+        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -139,6 +146,34 @@ def _engine(dyn: PlantDynamics, *, h: float, n_steps: int, compile: bool) -> Int
     )
 
 
+class OpenLoopFailure(AcsError):
+    """The integration produced a non-finite state: the time and the state are named."""
+
+    def __init__(self, message: str, *, t: float, state: dict[str, float]) -> None:
+        self.t, self.state = t, state
+        shown = list(state.items())[:12]
+        detail = ", ".join(f"{k} = {v:.6g}" for k, v in shown)
+        more = f", ... ({len(state)} states)" if len(state) > len(shown) else ""
+        super().__init__(f"t = {t:.6g} s: {message} (state: {detail}{more})")
+
+
+def _check_finite(x: np.ndarray, prev: np.ndarray | None, t: float, names: tuple[str, ...]) -> None:
+    """Stop the run at the first non-finite state, naming it and the last finite state."""
+    if np.all(np.isfinite(x)):
+        return
+    bad = [names[i] for i in np.flatnonzero(~np.isfinite(x))]
+    if prev is None:
+        raise OpenLoopFailure(
+            f"the initial state is not finite in {bad[:6]}", t=t, state=dict(zip(names, x.tolist()))
+        )
+    raise OpenLoopFailure(
+        f"the state became non-finite in {bad[:6]}{' ...' if len(bad) > 6 else ''} (inputs or "
+        "initial conditions far beyond the model's range?); last finite state",
+        t=t,
+        state=dict(zip(names, prev.tolist(), strict=True)),
+    )
+
+
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
@@ -173,14 +208,18 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     X = np.empty((n_out + 1, L.nx))
     W = np.empty((n_out + 1, L.nw))
     X[0] = run.x0
+    names = tuple(L.state_names())
+    _check_finite(X[0], None, 0.0, names)
     k = 0
     while k < n_out:
         integ.W[:] = _inputs_per_step(run, t[k], h, per_call * sub, L.nw)
         if integ.x_lin is None or _moved(X[k], integ.x_lin, angle_idx, rate_idx, run.policy):
             integ.relinearise(X[k], integ.W[0])
-        rows = integ.advance(X[k])[sub - 1 :: sub]  # the output samples of this call
+        with np.errstate(all="ignore"):
+            rows = integ.advance(X[k])[sub - 1 :: sub]  # the output samples of this call
         n = min(per_call, n_out - k)
         for j in range(n):
+            _check_finite(rows[j], X[k + j], float(t[k + 1 + j]), names)
             X[k + 1 + j] = rows[j]
             _normalise(X[k + 1 + j], L.quat)
             if j < n - 1 and _moved(X[k + 1 + j], integ.x_lin, angle_idx, rate_idx, run.policy):
@@ -197,6 +236,15 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     T, V = (np.array(a).ravel() for a in fe(X.T))
     E[:] = T + V
     H[:] = np.array(plant.f_momentum.map(n_out + 1)(X.T)).T
+    bad = np.flatnonzero(~np.isfinite(E) | ~np.all(np.isfinite(H), axis=1))
+    if bad.size:
+        k = int(bad[0])
+        raise OpenLoopFailure(
+            "the total energy or angular momentum is not finite (the state overflows the "
+            "energy terms)",
+            t=float(t[k]),
+            state=dict(zip(names, X[k].tolist(), strict=True)),
+        )
     crossings = {}
     hinged = [p.spec for p in plant.parts if p.spec.hinged]
     for i, app in enumerate(hinged):
