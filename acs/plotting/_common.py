@@ -5,11 +5,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from acs.analysis.analyse import LoopAnalysis, LoopPointAnalysis
 from acs.analysis.loop import LoopPoint
 from acs.errors import AcsInputError
+
+
+def new_figure(figsize: tuple[float, float]) -> Figure:
+    """A constrained-layout figure on an Agg canvas (no pyplot, no GUI; text extents known)."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def axes(ax: Axes | None, *, figsize: tuple[float, float] = (7.0, 4.5)) -> tuple[Figure, Axes]:
@@ -18,7 +26,7 @@ def axes(ax: Axes | None, *, figsize: tuple[float, float] = (7.0, 4.5)) -> tuple
         fig = ax.get_figure()
         assert isinstance(fig, Figure)
         return fig, ax
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     return fig, fig.add_subplot()
 
 
@@ -32,7 +40,7 @@ def axes_pair(
         fig = ax[0].get_figure()
         assert isinstance(fig, Figure)
         return fig, ax[0], ax[1]
-    fig = Figure(figsize=figsize, layout="constrained")
+    fig = new_figure(figsize)
     a, b = fig.subplots(2, 1, sharex=True)
     return fig, a, b
 
