@@ -107,4 +107,101 @@ def step_response(
     return TimeResponse(label=label, names=loop.sensors, t=np.asarray(res.time, float), y=y)
 
 
-__all__ = ["StepComparison", "TimeResponse", "step_response", "time_response"]
+@dataclass(frozen=True, kw_only=True)
+class StepInfo(Result):
+    """``stepinfo`` of one response to a step from 0 to ``final`` (MATLAB's definitions, as
+    :func:`control.step_info`).
+
+    Attributes
+    ----------
+    final : the final value the response is referred to.
+    rise_time : s, from 10 % to 90 % of ``final`` (None if 90 % is never reached).
+    settling_time : s, the first time after which ``|y - final|`` stays within
+        ``settle * |final|`` (None if it never does on the record).
+    overshoot_percent : ``100 (max y - final) / final`` (>= 0).
+    peak : ``max |y|``, at ``peak_time`` s.  settle : the band, relative.
+    """
+
+    final: float
+    rise_time: float | None
+    settling_time: float | None
+    overshoot_percent: float
+    peak: float
+    peak_time: float
+    settle: float
+
+
+def step_info(t: FloatArray, y: FloatArray, *, final: float = 1.0, settle: float = 0.02) -> StepInfo:
+    """``stepinfo`` of ``y(t)`` (see :class:`StepInfo`), ``t[0]`` the step time.
+
+    Rise and settling instants are interpolated linearly between samples (as
+    :func:`control.step_info` does for the rise, and conservatively for settling: the
+    sample after the last excursion)."""
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    if t.ndim != 1 or y.shape != t.shape or t.size < 2:
+        raise AcsInputError(f"step_info: t and y must be 1-D of equal length, got {t.shape}, {y.shape}")
+    if final == 0.0 or not np.isfinite(final):
+        raise AcsInputError(f"step_info: final must be finite and nonzero, got {final}")
+    t = t - t[0]
+    yn = y / final  # normalised: 0 -> 1
+
+    def first(level: float) -> float | None:
+        k = np.flatnonzero(yn >= level)
+        if not k.size:
+            return None
+        i = int(k[0])
+        if i == 0:
+            return float(t[0])
+        f = (level - yn[i - 1]) / (yn[i] - yn[i - 1])
+        return float(t[i - 1] + f * (t[i] - t[i - 1]))
+
+    lo, hi = first(0.1), first(0.9)
+    rise = None if lo is None or hi is None else hi - lo
+    out = np.flatnonzero(np.abs(yn - 1.0) > settle)
+    if not out.size:
+        settling: float | None = 0.0
+    elif out[-1] == t.size - 1:
+        settling = None
+    else:
+        settling = float(t[out[-1] + 1])
+    ip = int(np.argmax(np.abs(y)))
+    return StepInfo(
+        final=float(final),
+        rise_time=rise,
+        settling_time=settling,
+        overshoot_percent=float(max(0.0, 100.0 * (np.max(yn) - 1.0))),
+        peak=float(np.abs(y[ip])),
+        peak_time=float(t[ip]),
+        settle=float(settle),
+    )
+
+
+def unit_step(response: TimeResponse, initial_error: FloatArray, *, label: str | None = None) -> TimeResponse:
+    """The attitude errors of ``response`` after a reference step, as unit step responses:
+    ``y_i = 1 - e_i / e_i(0)`` with ``initial_error`` the signed error ``e_i(0)`` each starts
+    from (signals starting at zero error are dropped)."""
+    e0 = np.asarray(initial_error, float)
+    if e0.shape != (len(response.names),):
+        raise AcsInputError(
+            f"unit_step: {len(response.names)} initial errors needed, got shape {e0.shape}"
+        )
+    keep = np.flatnonzero(np.abs(e0) > 0)
+    y = 1.0 - response.y[:, keep] / e0[keep]
+    return TimeResponse(
+        label=label or response.label,
+        names=tuple(response.names[i] for i in keep),
+        t=response.t,
+        y=y,
+    )
+
+
+__all__ = [
+    "StepComparison",
+    "StepInfo",
+    "TimeResponse",
+    "step_info",
+    "step_response",
+    "time_response",
+    "unit_step",
+]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from acs.plotting._common import new_figure
 from acs.verify.result import SimulationResult
 
 DEG = 180.0 / np.pi
@@ -20,6 +21,21 @@ def _modal(name: str) -> bool:
     return bool(head) and idx.isdigit()
 
 
+def _stepinfo(res: SimulationResult) -> str:
+    """``stepinfo`` of a manoeuvre (acs.verify.metrics), for the title ("" for a hold)."""
+    m = res.metrics
+    if m.overshoot is None:
+        return ""
+
+    def s(v: float | None) -> str:
+        return "–" if v is None else f"{v:.3g} s"
+
+    return (
+        f"\nrise {s(m.rise_time)}, settling {s(m.settling_time)}, "
+        f"overshoot {100 * m.overshoot:.3g} %, peak at {s(m.peak_time)}"
+    )
+
+
 def plot_flight(res: SimulationResult, *, max_modes: int = 6) -> Figure:
     """One column of panels sharing the time axis: attitude error (deg) with the pointing
     error norm, rate error (deg/s), the ``max_modes`` modal coordinates of largest peak,
@@ -28,15 +44,20 @@ def plot_flight(res: SimulationResult, *, max_modes: int = 6) -> Figure:
     t = res.t
     wheels = _cols(res, lambda n: n.startswith("wheel") and n.endswith("_h"))
     rows = 4 + bool(wheels)
-    fig = Figure(figsize=(7.5, 2.0 * rows + 0.6), layout="constrained")
+    fig = new_figure((7.5, 2.0 * rows + 0.6))
     axs = list(np.atleast_1d(fig.subplots(rows, 1, sharex=True)))
     a = axs[0]
     for k, ax in enumerate("xyz"):
         a.plot(t, res.column(f"theta_{ax}") * DEG, lw=0.9, color=f"C{k}", label=f"θ_{ax}")
     a.plot(t, res.column("pointing_error") * DEG, lw=0.9, color="k", ls=":", label="|error|")
     a.set_ylabel("attitude error (deg)")
-    a.set_title(f"{res.controller} — scenario {res.scenario}")
-    a.legend(fontsize=7, ncol=4)
+    a.set_title(f"{res.controller} — scenario {res.scenario}" + _stepinfo(res))
+    m = res.metrics
+    if m.settling_time is not None and m.settle_band:
+        for ax_ in axs:
+            ax_.axvline(m.manoeuvre_start + m.settling_time, color="k", lw=0.7, ls="-.")
+        a.plot([], [], color="k", lw=0.7, ls="-.", label="settled")
+    a.legend(fontsize=7, ncol=5)
     a = axs[1]
     for k, ax in enumerate("xyz"):
         a.plot(t, res.column(f"omega_err_{ax}") * DEG, lw=0.9, color=f"C{k}", label=f"ω_{ax}")
