@@ -9,6 +9,7 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -188,6 +189,14 @@ MARGIN_HEAD = [
     "disk GM dB / PM deg",
     "0 dB crossings",
 ]
+MARGIN_NOTE = (
+    "Loop-at-a-time (the other loops closed), sampled and delayed as designed; crossings "
+    "refined by root finding. GM↓: tolerated gain reduction. Multiloop: simultaneous "
+    "independent disk perturbations of every channel at that point; its modulus is "
+    "1/σmax(S), the smallest distance of the MIMO return difference I + L from singular "
+    "(every loop's modulus margin at once); input+output: every plant input and output "
+    "perturbed at once."
+)
 REQ_HEAD = ["id", "quantity", "loops / scenario", "required", "value", "worst", "verdict", "why"]
 
 
@@ -205,7 +214,31 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[str]], *, left: int = 1)
     return f"<table><thead><tr>{h}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _crossings(review: DesignReview) -> str:
+@dataclass(frozen=True, kw_only=True)
+class Table:
+    """One table of the report, shared by the HTML page and the PDF.
+
+    Attributes
+    ----------
+    title : caption (the PDF's page heading; the HTML's heading is the section's).
+    head : column names.  rows : cells.  note : a paragraph that explains the table.
+    left : how many leading columns are left-aligned.
+    """
+
+    title: str
+    head: Sequence[str]
+    rows: Sequence[Sequence[str]]
+    note: str = ""
+    left: int = 1
+
+
+def html_table(t: Table) -> str:
+    """``t`` as HTML: its note as a paragraph, then the table."""
+    note = f"<p>{html.escape(t.note)}</p>" if t.note else ""
+    return note + _table(t.head, t.rows, left=t.left)
+
+
+def _crossings(review: DesignReview) -> Table:
     a = review.analysis
     if a.input is None:
         return ""
@@ -225,7 +258,8 @@ def _crossings(review: DesignReview) -> str:
             rows.append(
                 [c.channel, fmt(p.omega * HZ), f"GM {fmt(p.margin_db)} dB", "", "phase crossing"]
             )
-    return _table(["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows)
+    return Table(title="Every crossing at the plant input",
+                 head=["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows=rows)
 
 
 def _alias(mode: PlantMode) -> str:
@@ -236,13 +270,14 @@ def _alias(mode: PlantMode) -> str:
     return ""
 
 
-def _poles(review: DesignReview, n: int = 10) -> str:
+def _poles(review: DesignReview, n: int = 10) -> Table:
     """The least damped closed-loop poles; a discrete pole near a plant mode's sampled image
     keeps that mode's physical frequency (:func:`acs.analysis.sampling.unfold_poles`)."""
     a = review.analysis
     p = np.asarray(a.stability.poles, complex)
+    head = ["natural frequency Hz", "damping ratio", "|z|", "plant mode"]
     if not p.size:
-        return ""
+        return Table(title="Closed-loop poles", head=head, rows=[])
     p = p[p.imag >= -1e-12]
     loop = review.loop
     names: dict[int, str] = {m.index: m.name for m in a.plant_modes if m.physical}
@@ -259,15 +294,27 @@ def _poles(review: DesignReview, n: int = 10) -> str:
         if mode and abs(s[k].imag) > nyq:
             mode += " (aliased)"
         rows.append([fmt(wn[k] * HZ), fmt(zeta[k], 3), fmt(abs(p[k]), 8) if a.dt else "", mode])
-    return (
-        f"<p>The {len(rows)} least damped closed-loop poles (of {len(a.stability.poles)}); "
+    return Table(
+        title="Closed-loop poles (least damped)",
+        head=head,
+        rows=rows,
+        left=0,
+        note=f"The {len(rows)} least damped closed-loop poles (of {len(a.stability.poles)}); "
         "a pole near a plant mode's sampled image is given at that mode's physical frequency "
-        "(above Nyquist: aliased):</p>"
-        + _table(["natural frequency Hz", "damping ratio", "|z|", "plant mode"], rows, left=0)
+        "(above Nyquist: aliased):",
     )
 
 
-def _sensitivity(review: DesignReview) -> str:
+def _peak_db(peak: float, omega: float | None) -> str:
+    """``|T|`` or ``|S|`` peak in dB at Hz; a peak of 0 dB at the low-frequency end (a loop
+    with integrators: ``|T| -> 1`` as ``omega -> 0``, no resonant peak) is said so."""
+    db = 20 * math.log10(peak)
+    if abs(db) < 0.01:
+        return "0 (no resonant peak: |T| → 1 at low frequency)"
+    return f"{fmt(db)} @ {_hz(omega)}"
+
+
+def _sensitivity(review: DesignReview) -> Table:
     a = review.analysis
     rows = []
     for pa in (a.input, a.output):
@@ -279,17 +326,19 @@ def _sensitivity(review: DesignReview) -> str:
                     pa.at.value,
                     c.channel,
                     f"{fmt(20 * math.log10(c.sensitivity_peak))} @ {_hz(c.sensitivity_peak_omega)}",
-                    f"{fmt(20 * math.log10(c.complementary_peak))} @ "
-                    f"{_hz(c.complementary_peak_omega)}",
+                    _peak_db(c.complementary_peak, c.complementary_peak_omega),
                     _hz(c.bandwidth),
                 ]
             )
-    return _table(
-        ["point", "loop", "|S| peak dB @ Hz", "|T| peak dB @ Hz", "bandwidth Hz"], rows, left=2
+    return Table(
+        title="Sensitivity peaks and bandwidth",
+        head=["point", "loop", "|S| peak dB @ Hz", "|T| peak dB @ Hz", "bandwidth Hz"],
+        rows=rows,
+        left=2,
     )
 
 
-def _flexible(review: DesignReview) -> str:
+def _flexible(review: DesignReview) -> list[Table]:
     parts = []
     for disp, modes in review.flexible.items():
         rows = []
@@ -302,23 +351,28 @@ def _flexible(review: DesignReview) -> str:
                     _alias(m.mode),
                     fmt(m.mode.zeta, 3),
                     m.kind.value,
-                    fmt(m.attenuation_db),
+                    fmt(m.attenuation_db)
+                    if m.kind.value == "gain"
+                    else f"– (peak {m.worst_peak_db:+.3g} dB > 0)",
                     fmt(m.worst_phase_margin_deg),
                     f"×{w.freq_scale:.3g} ({fmt(w.natural_omega * HZ)} Hz), ζ {w.zeta:.3g}, "
                     f"{w.channel}",
                 ]
             )
-        parts.append(
-            f"<p>Each mode over a dispersion of ±{100 * disp:g} % of the cantilever "
+        note = (
+            f"Each mode over a dispersion of ±{100 * disp:g} % of the cantilever "
             f"frequencies (every mode moved together, by its stiffness share) and its damping "
             f"×0.5–1, loop-at-a-time at the plant input; the worst case is named with its "
             f"physical frequency. Frequencies are physical (continuous-time); a mode above the "
             f"Nyquist frequency is marked aliased with the frequency at which it shows in the "
-            f"sampled loop.</p>"
+            f"sampled loop. A phase-stabilised mode has no attenuation (its loop peak is "
+            f"above 0 dB): its worst phase margin applies."
         )
         parts.append(
-            _table(
-                [
+            Table(
+                title=f"Flexible modes, ±{100 * disp:g} % dispersion",
+                note=note,
+                head=[
                     "mode",
                     "Hz",
                     "sampled loop",
@@ -328,17 +382,17 @@ def _flexible(review: DesignReview) -> str:
                     "worst PM deg",
                     "worst case",
                 ],
-                rows,
+                rows=rows,
             )
         )
-    return "".join(parts)
+    return parts
 
 
 def _settling(v: float | None, band: float | None) -> str:
     return "not settled" if v is None and band else fmt(v)
 
 
-def _flights(review: DesignReview) -> str:
+def _flights(review: DesignReview) -> Table:
     """Flight metrics (acs.verify.metrics): settling from the manoeuvre start on the error
     to the final target, tracking settling from the reference end, stepinfo quantities."""
     rows = []
@@ -363,8 +417,10 @@ def _flights(review: DesignReview) -> str:
                 fmt(m.torque_saturation_time + m.momentum_saturation_time),
             ]
         )
-    return _table(
-        [
+    return Table(
+        title="Nonlinear flights",
+        rows=rows,
+        head=[
             "scenario",
             "settling s (from start)",
             "tracking settling s (from end)",
@@ -377,7 +433,6 @@ def _flights(review: DesignReview) -> str:
             "wheel H peak N m s",
             "saturation s",
         ],
-        rows,
     )
 
 
@@ -391,7 +446,7 @@ SWEEP_LIMITS = {
 }
 
 
-def _sweep_table(review: DesignReview, sweep, where) -> str:  # noqa: ANN001
+def _sweep_table(review: DesignReview, sweep, where, title: str = "") -> Table:  # noqa: ANN001
     """Worst case of every quantity over a sweep, against the loop requirements' limits."""
     limits: dict[str, float] = {}
     for r in review.spec.requirements:
@@ -405,10 +460,14 @@ def _sweep_table(review: DesignReview, sweep, where) -> str:  # noqa: ANN001
         rows.append(
             [w.quantity, fmt(w.value), where(w.at), "" if lim is None else f"≥ {lim:g}", verdict]
         )
-    return _table(["quantity (worst case)", "value", "at", "requirement", "verdict"], rows)
+    return Table(
+        title=title or "Worst cases of the sweep",
+        head=["quantity (worst case)", "value", "at", "requirement", "verdict"],
+        rows=rows,
+    )
 
 
-def _dispersion(review: DesignReview) -> str:
+def _dispersion(review: DesignReview) -> Table:
     sw = review.dispersion
     assert sw is not None
     keys = ("input.gain_margin_db", "input.phase_margin_deg", "input.multiloop_disk_margin")
@@ -430,10 +489,13 @@ def _dispersion(review: DesignReview) -> str:
             ],
         ]
     )
-    return (
-        "<p>Every appendage's cantilever frequencies and damping scaled together, the plant "
-        "relinearised and the controller fixed; loop at the plant input.</p>"
-        + _table(["frequency", "damping", "GM dB", "PM deg", "multiloop disk α"], rows, left=2)
+    return Table(
+        title="Modal dispersion sweep",
+        note="Every appendage's cantilever frequencies and damping scaled together, the plant "
+        "relinearised and the controller fixed; loop at the plant input.",
+        head=["frequency", "damping", "GM dB", "PM deg", "multiloop disk α"],
+        rows=rows,
+        left=2,
     )
 
 
@@ -452,6 +514,46 @@ def _comparison(c: Comparison | None, baseline: str | None) -> str:
     return head + (
         _table(["change", "quantity", "baseline", "now", "tolerance"], rows, left=2) if rows else ""
     )
+
+
+def _angle(at) -> str:  # noqa: ANN001
+    return f"{math.degrees(at[0]):.0f}°"
+
+
+def _scales(at) -> str:  # noqa: ANN001
+    return f"×{at[0]:g}, ×{at[1]:g}"
+
+
+def _full_model(review: DesignReview) -> Table:
+    s = review.full.summary() if review.full is not None else {}
+    return Table(
+        title="Full linear model (spillover)",
+        head=["quantity", "value"],
+        rows=[[k, fmt(v)] for k, v in s.items() if k.startswith(("input.", "flexible."))],
+    )
+
+
+def report_tables(review: DesignReview) -> list[Table]:
+    """Every table of the HTML page after the requirements (which the PDF draws with their
+    verdict colours), in page order: what the PDF carries too."""
+    out: list[Table] = []
+    if review.analysis.stability.stable:
+        out.append(Table(title="Margins on the design plant", head=MARGIN_HEAD,
+                         rows=margin_rows(review), note=MARGIN_NOTE, left=2))
+        out += [_sensitivity(review), _poles(review), _crossings(review)]
+        out += _flexible(review)
+    if review.full is not None and review.full.summary():
+        out.append(_full_model(review))
+    if review.sweep is not None:
+        out.append(_sweep_table(review, review.sweep, _angle,
+                                "Margins versus the hinge angle: worst cases"))
+    if review.dispersion is not None:
+        out.append(_dispersion(review))
+        out.append(_sweep_table(review, review.dispersion, _scales,
+                                "Modal dispersion sweep: worst cases"))
+    if review.flights:
+        out.append(_flights(review))
+    return out
 
 
 def render_html(
@@ -500,19 +602,16 @@ def render_html(
     if review.analysis.stability.stable:
         out += [
             "<h2>Margins (design plant)</h2>",
-            "<p>Loop-at-a-time (the other loops closed), sampled and delayed as designed; "
-            "crossings refined by root finding. GM↓: tolerated gain reduction. Multiloop: "
-            "simultaneous independent disk perturbations of every channel at that point; "
-            "input+output: of every plant input and output at once.</p>",
+            f"<p>{MARGIN_NOTE}</p>",
             _table(MARGIN_HEAD, margin_rows(review), left=2),
             "<h3>Sensitivity peaks and bandwidth</h3>",
-            _sensitivity(review),
+            html_table(_sensitivity(review)),
             "<h3>Closed-loop poles</h3>",
-            _poles(review),
+            html_table(_poles(review)),
             "<h3>Every crossing at the plant input</h3>",
-            _crossings(review),
+            html_table(_crossings(review)),
             "<h2>Flexible modes</h2>",
-            _flexible(review),
+            "".join(html_table(t) for t in _flexible(review)),
         ]
     else:
         out.append(f"<p class='fail'>{e(review.analysis.message)}</p>")
@@ -521,12 +620,7 @@ def render_html(
         out += [
             "<h2>Full linear model (spillover)</h2>",
             f"<p>{e(review.checks[-1].message)}.</p>",
-            _table(
-                ["quantity", "value"],
-                [[k, fmt(v)] for k, v in s.items() if k.startswith(("input.", "flexible."))],
-            )
-            if s
-            else "",
+            html_table(_full_model(review)) if s else "",
         ]
     if review.sweep is not None:
         out += [
@@ -535,16 +629,16 @@ def render_html(
             f"relinearised, controller fixed; {len(review.sweep.unstable)} unstable. The "
             "requirements hold at the design's operating point; where a worst case here "
             "falls below a loop requirement's limit it is marked.</p>",
-            _sweep_table(review, review.sweep, lambda at: f"{math.degrees(at[0]):.0f}°"),
+            html_table(_sweep_table(review, review.sweep, _angle)),
         ]
     if review.dispersion is not None:
         out += [
             "<h2>Modal dispersion sweep</h2>",
-            _dispersion(review),
-            _sweep_table(review, review.dispersion, lambda at: f"×{at[0]:g}, ×{at[1]:g}"),
+            html_table(_dispersion(review)),
+            html_table(_sweep_table(review, review.dispersion, _scales)),
         ]
     if review.flights:
-        out += ["<h2>Nonlinear flights</h2>", _flights(review)]
+        out += ["<h2>Nonlinear flights</h2>", html_table(_flights(review))]
     out.append("<h2>Figures</h2>")
     for path, title, caption in figures:
         out.append(
@@ -566,6 +660,10 @@ def render_html(
 
 __all__ = [
     "MARGIN_HEAD",
+    "MARGIN_NOTE",
+    "Table",
+    "html_table",
+    "report_tables",
     "REQ_HEAD",
     "disk_summary",
     "disk_summary_line",

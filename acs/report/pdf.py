@@ -1,8 +1,11 @@
-"""The PDF of a design report (matplotlib only): a summary page with the requirement and
-margin tables, then one page per figure."""
+"""The PDF of a design report (matplotlib only), A4 landscape: a summary page with the
+requirement table, then every table of the HTML page (:func:`acs.report.html.
+report_tables`; long tables continue over pages, long cells wrapped), then one page per
+figure."""
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -10,30 +13,54 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from acs.report.figures import ReportFigure
-from acs.report.html import MARGIN_HEAD, REQ_HEAD, margin_rows, requirement_rows
+from acs.report.html import REQ_HEAD, Table, report_tables, requirement_rows
 from acs.review.review import DesignReview
 
+A4 = (11.69, 8.27)  # landscape, inches
+ROWS_PER_PAGE = 22
+FONT = 8.5
+#: Characters per line of a wrapped cell, by how many columns the table has.
+WRAP = {2: 90, 3: 60, 4: 48, 5: 40, 6: 34, 7: 30, 8: 26}
 
-def _table_page(title: str, lines: Sequence[str], head: Sequence[str], rows, colour=True) -> Figure:  # noqa: ANN001
-    fig = Figure(figsize=(11.69, 8.27))  # A4 landscape
-    fig.text(0.04, 0.95, title, fontsize=15, weight="bold", va="top")
-    y = 0.90
-    for line in lines:
-        fig.text(0.04, y, line, fontsize=9, va="top")
-        y -= 0.03
-    if rows:
-        ax = fig.add_axes((0.04, 0.04, 0.92, y - 0.06))
+
+def _wrap(v: str, ncol: int) -> str:
+    width = WRAP.get(ncol, 22)
+    return "\n".join(textwrap.wrap(str(v), width)) if len(str(v)) > width else str(v)
+
+
+def _pages(t: Table, lines: Sequence[str] = ()) -> list[Figure]:
+    """``t`` over as many A4 pages as it needs (title and note on each, "continued")."""
+    rows = [[_wrap(c, len(t.head)) for c in r] for r in t.rows] or [["(none)"] + [""] * (len(t.head) - 1)]
+    chunks = [rows[i : i + ROWS_PER_PAGE] for i in range(0, len(rows), ROWS_PER_PAGE)]
+    figs = []
+    for k, chunk in enumerate(chunks):
+        fig = Figure(figsize=A4)
+        title = t.title + (f" (continued, {k + 1}/{len(chunks)})" if k else "")
+        fig.text(0.04, 0.95, title, fontsize=15, weight="bold", va="top")
+        y = 0.90
+        text = list(lines) + ([t.note] if t.note else [])
+        for line in text:
+            for sub in textwrap.wrap(line, 160) or [""]:
+                fig.text(0.04, y, sub, fontsize=9, va="top")
+                y -= 0.028
+        ax = fig.add_axes((0.03, 0.03, 0.94, y - 0.05))
         ax.axis("off")
-        t = ax.table(cellText=rows, colLabels=list(head), loc="upper center", cellLoc="center")
-        t.auto_set_font_size(False)
-        t.set_fontsize(7.5)
-        t.auto_set_column_width(list(range(len(head))))
-        if colour:
-            for (i, _j), cell in t.get_celld().items():
-                txt = cell.get_text().get_text()
-                if i > 0 and txt in ("PASS", "FAIL"):
-                    cell.set_facecolor("#e4f4e4" if txt == "PASS" else "#fbe4e6")
-    return fig
+        head = [_wrap(h, len(t.head)) for h in t.head]
+        tab = ax.table(cellText=chunk, colLabels=head, loc="upper center", cellLoc="center")
+        tab.auto_set_font_size(False)
+        tab.set_fontsize(FONT)
+        tab.auto_set_column_width(list(range(len(head))))
+        for (i, _j), cell in tab.get_celld().items():
+            txt = cell.get_text().get_text()
+            n = txt.count("\n") + 1
+            cell.set_height(0.035 * n * (0.92 / max(y - 0.05, 0.3)))
+            if i == 0:
+                cell.set_facecolor("#f2f2f2")
+                cell.get_text().set_weight("bold")
+            elif txt in ("PASS", "FAIL"):
+                cell.set_facecolor("#e4f4e4" if txt == "PASS" else "#fbe4e6")
+        figs.append(fig)
+    return figs
 
 
 def write_pdf(path: Path, review: DesignReview, figures: Sequence[ReportFigure]) -> Path:
@@ -41,20 +68,15 @@ def write_pdf(path: Path, review: DesignReview, figures: Sequence[ReportFigure])
     verdict = "ALL REQUIREMENTS MET" if review.passed else "REQUIREMENTS NOT MET"
     lines = [spec.description, f"controller {spec.family.value}; verdict: {verdict}"]
     lines += [c.message for c in review.checks]
+    if not review.analysis.stability.stable:
+        lines.append(review.analysis.message)
+    req = Table(title=f"{spec.name}: requirements", head=REQ_HEAD, rows=requirement_rows(review))
     with PdfPages(path, metadata={"Title": f"acs report: {spec.name}", "Creator": "acs"}) as pdf:
-        pdf.savefig(
-            _table_page(f"{spec.name}: requirements", lines, REQ_HEAD, requirement_rows(review))
-        )
-        if review.analysis.stability.stable:
-            pdf.savefig(
-                _table_page(
-                    f"{spec.name}: margins on the design plant",
-                    ["loop-at-a-time, sampled and delayed as designed"],
-                    MARGIN_HEAD,
-                    margin_rows(review),
-                    colour=False,
-                )
-            )
+        for fig in _pages(req, lines):
+            pdf.savefig(fig)
+        for t in report_tables(review):
+            for fig in _pages(t):
+                pdf.savefig(fig)
         for f in figures:
             f.figure.suptitle(f.title, fontsize=10)
             pdf.savefig(f.figure)
