@@ -17,7 +17,7 @@ from acs.report.html import REQ_HEAD, Table, report_tables, requirement_rows
 from acs.review.review import DesignReview
 
 A4 = (11.69, 8.27)  # landscape, inches
-ROWS_PER_PAGE = 22
+LINES_PER_PAGE = 24
 FONT = 8.5
 #: Characters per line of a wrapped cell, by how many columns the table has.
 WRAP = {2: 90, 3: 60, 4: 48, 5: 40, 6: 34, 7: 30, 8: 26}
@@ -31,7 +31,15 @@ def _wrap(v: str, ncol: int) -> str:
 def _pages(t: Table, lines: Sequence[str] = ()) -> list[Figure]:
     """``t`` over as many A4 pages as it needs (title and note on each, "continued")."""
     rows = [[_wrap(c, len(t.head)) for c in r] for r in t.rows] or [["(none)"] + [""] * (len(t.head) - 1)]
-    chunks = [rows[i : i + ROWS_PER_PAGE] for i in range(0, len(rows), ROWS_PER_PAGE)]
+    chunks: list[list[list[str]]] = [[]]
+    used = 0
+    for r in rows:  # at most LINES_PER_PAGE text lines of cells per page
+        n = max(c.count("\n") + 1 for c in r)
+        if chunks[-1] and used + n > LINES_PER_PAGE:
+            chunks.append([])
+            used = 0
+        chunks[-1].append(r)
+        used += n
     figs = []
     for k, chunk in enumerate(chunks):
         fig = Figure(figsize=A4)
