@@ -487,8 +487,9 @@ def plot_disk_margins(
         gp = np.array([disk_gain_phase(x, d.skew) for x in d.alpha_curve[sel]])
         if not gp.size:
             continue
-        with np.errstate(divide="ignore"):
-            gm = np.minimum(-20 * np.log10(gp[:, 0]), 20 * np.log10(gp[:, 1]))
+        with np.errstate(divide="ignore", invalid="ignore"):  # gamma_min <= 0: no lower GM
+            down = np.where(gp[:, 0] > 0, -20 * np.log10(np.abs(gp[:, 0])), np.inf)
+            gm = np.minimum(down, 20 * np.log10(gp[:, 1]))
         gm_all.append(gm)
         dgm = min(-d.gain_margin_db[0], d.gain_margin_db[1])
         lw = 1.4 if colour else 1.0
