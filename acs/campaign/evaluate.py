@@ -2,13 +2,13 @@
 relinearised perturbed plant, the design's controller fixed.
 
 The plant is built as ``acs check`` builds the design plant at another operating point
-(:meth:`acs.design.design.ControllerDesign.continuous_loop_plant_at`): the perturbed
+(:meth:`acs.design.controller_design.ControllerDesign.continuous_loop_plant_at`): the perturbed
 spacecraft (:func:`acs.campaign.perturb.perturbed_spacecraft`) truncated and linearised
 with the design's reference, truncation rule and hinge drives, at the sample's hinge
 angles; the actuator and sensor matrices of the sample multiply its torque inputs and its
 measured attitude/rate outputs; the loop is closed with the design's feedback compensator
 at the sample's computational delay and star-tracker latency
-(:meth:`~acs.design.design.ControllerDesign.loop_delays` otherwise). Each requirement is then
+(:meth:`~acs.design.controller_design.ControllerDesign.loop_delays` otherwise). Each requirement is then
 evaluated by :func:`acs.review.requirements.evaluate_loop_requirement` on the loop broken at
 the plant input, at the sample's own values: ``over = "hinge_angles"`` and a flexible
 requirement's ``frequency_dispersion`` are not applied on top (the campaign samples the
@@ -39,7 +39,7 @@ from acs.campaign.perturb import (
     perturbed_spacecraft,
     sensor_matrices,
 )
-from acs.design.design import ControllerDesign
+from acs.design.controller_design import ControllerDesign
 from acs.design.hardware import hinge_drives
 from acs.design.plant import design_plant
 from acs.design.spec import Quantity, Requirement

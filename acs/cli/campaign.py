@@ -50,7 +50,7 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     from dataclasses import replace
 
     from acs.campaign.evaluate import Evaluator, loop_requirements
-    from acs.design.design import design
+    from acs.design.controller_design import design
     from acs.io.campaign_file import check_against_design, load_campaign
     from acs.io.design_file import load_design
     from acs.io.model_file import load_model

@@ -34,7 +34,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from acs.design.design import design
+    from acs.design.controller_design import design
     from acs.export.discrete import export_controller
     from acs.io.design_file import load_design
     from acs.io.export_file import export_contents, write_files

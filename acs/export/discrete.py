@@ -1,6 +1,6 @@
 """The discrete controller a design flies, as plain data for flight software (no I/O).
 
-:func:`export_controller` turns a :class:`~acs.design.design.ControllerDesign` into a
+:func:`export_controller` turns a :class:`~acs.design.controller_design.ControllerDesign` into a
 :class:`ControllerExport`: the realisation :mod:`acs.verify` flies and nothing else, plus
 the structured form each family was assembled from, so a flight-software team can
 implement either and check one against the other.
@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from acs.design.design import ControllerDesign, PdNotchDetails
+from acs.design.controller_design import ControllerDesign, PdNotchDetails
 from acs.design.lqg import Regulator, theta_selector
 from acs.design.mpc import MpcDesign
 from acs.design.mpc_qp import CondensedQp, build_qp

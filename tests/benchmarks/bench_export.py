@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.design.design import design
+from acs.design.controller_design import design
 from acs.export.ccode import linear_c_library
 from acs.export.sil import CFLAGS, c_controller, find_compiler
 from acs.io.design_file import load_design

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.design.design import ControllerDesign, design
+from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec
 from acs.export.discrete import ControllerExport, export_controller
 from acs.io.design_file import load_design
