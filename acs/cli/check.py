@@ -34,6 +34,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--update-baseline", action="store_true", help="write the current values as the baseline"
     )
     p.add_argument("--junit", type=Path, metavar="FILE", help="also write JUnit XML")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --junit file")
     p.add_argument("--no-fly", action="store_true", help="skip flights (scenario requirements)")
     p.add_argument("--json", action="store_true", help="print the outcome as JSON")
     add_progress_arg(p)
@@ -53,6 +54,13 @@ def run(args: argparse.Namespace) -> int:
         raise AcsInputError("--update-baseline needs the flights: drop --no-fly")
     # bad input first, before the computation
     specs = [load_spec(p, need_requirements=True) for p in args.designs]
+    if args.junit is not None:
+        from acs.cli.common import output_path
+
+        output_path(
+            str(args.junit), force=args.force, suffixes=(".xml",), inputs=tuple(args.designs),
+            option="--junit",
+        )  # fmt: skip
     failed = False
     suites, outcomes = [], []
     for path, spec in zip(args.designs, specs, strict=True):

@@ -54,18 +54,20 @@ def parse_hinge_angles(items: list[str]) -> dict[str, float]:
     return out
 
 
-def output_path(path: str, *, force: bool, suffixes: tuple[str, ...]) -> Path:
-    """Check an explicit output path: known suffix; an existing file is replaced only with
-    --force, or when it lies under a ``reports/`` folder (acs's own generated outputs)."""
-    p = Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise AcsInputError(f"--out must end in {' or '.join(suffixes)}, got {path!r}")
-    generated = "reports" in p.resolve().parent.parts
-    if p.exists() and not (force or generated):
-        raise AcsInputError(f"--out {path!r} exists; pass --force to overwrite it")
-    if p.is_dir():
-        raise AcsInputError(f"--out {path!r} is a directory")
-    return p
+def output_path(
+    path: str, *, force: bool, suffixes: tuple[str, ...], inputs: tuple = (), option: str = "--out"
+) -> Path:
+    """Check an output file before any computation (:func:`acs.io.atomic.check_output_file`)."""
+    from acs.io.atomic import check_output_file
+
+    return check_output_file(path, force=force, suffixes=suffixes, inputs=inputs, option=option)
+
+
+def output_folder(path: Path, *, force: bool, names: tuple[str, ...], inputs: tuple = ()) -> Path:
+    """Check an output folder before any computation (:func:`acs.io.atomic.check_output_folder`)."""
+    from acs.io.atomic import check_output_folder
+
+    return check_output_folder(path, force=force, names=names, inputs=inputs)
 
 
 def print_json(obj: object) -> None:

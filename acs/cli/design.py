@@ -52,12 +52,17 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from acs.cli.common import output_folder
     from acs.design.design import design
     from acs.design.summary import design_summary, text_lines
     from acs.io.design_file import load_design, write_design_outputs
+    from acs.io.design_output import DESIGN_FILES
     from acs.io.model_file import load_model
 
     spec = load_design(args.design)
+    out = args.out if args.out is not None else Path("reports") / spec.name
+    inputs = (args.design,)
+    output_folder(out, force=args.force, names=DESIGN_FILES, inputs=inputs)  # before computing
     sc = load_model(spec.model_path)
     t0 = time.perf_counter()
     d = design(spec, sc)
@@ -65,8 +70,7 @@ def run(args: argparse.Namespace) -> int:
     summary["elapsed_s"] = time.perf_counter() - t0
     check = None if args.no_check else check_design(spec, sc, d)
     summary["check"] = check
-    out = args.out if args.out is not None else Path("reports") / spec.name
-    files = write_design_outputs(summary, d.compensator, out, force=args.force)
+    files = write_design_outputs(summary, d.compensator, out, force=args.force, inputs=inputs)
     summary["files"] = [str(f) for f in files]
     if args.json:
         print_json(summary)

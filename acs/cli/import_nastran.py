@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from acs.errors import AcsInputError
+from acs.io.atomic import atomic_path, check_output_file
 from acs.io.nastran import ImportOptions, UnitSystem, import_nastran, write_interface_json
 from acs.io.nodal import write_nodal_npz
 
@@ -73,21 +74,20 @@ def run(args: argparse.Namespace) -> int:
         superelement=args.superelement,
         **extra,
     )
-    out: Path = args.out
-    if out.exists() and not args.force:
-        raise AcsInputError(f"{out} exists; use --force to overwrite it")
-    if out.suffix.lower() not in (".npz", ".json"):
-        raise AcsInputError(f"--out must end in .npz or .json, got {str(out)!r}")
+    out: Path = check_output_file(
+        str(args.out), force=args.force, suffixes=(".npz", ".json"), inputs=tuple(args.files)
+    )
     result = import_nastran(args.files, options)
     want = ".npz" if result.modes is not None else ".json"
     if out.suffix.lower() != want:
         kind = "nodal modes (NPZ)" if want == ".npz" else "an interface model (JSON)"
         raise AcsInputError(f"these files give {kind}: --out must end in {want}, got {str(out)!r}")
-    if result.modes is not None:
-        write_nodal_npz(out, result.modes)
-    else:
-        assert result.interface is not None
-        write_interface_json(out, result.interface)
+    with atomic_path(out) as tmp:
+        if result.modes is not None:
+            write_nodal_npz(tmp, result.modes)
+        else:
+            assert result.interface is not None
+            write_interface_json(tmp, result.interface)
     summary = result.summary
     if args.json:
         print(json.dumps({**summary.to_dict(), "out": str(out)}, indent=2))

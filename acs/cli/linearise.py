@@ -20,6 +20,7 @@ from acs.cli.common import (
     parse_truncation,
     print_json,
 )
+from acs.io.atomic import ResultSet
 from acs.io.model_file import load_model
 from acs.model.linearise import Method, Reference
 from acs.model.nonlinear import Formulation
@@ -67,8 +68,11 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = output_path(args.out, force=args.force, suffixes=(".npz",))
-    mat = output_path(str(out.with_suffix(".mat")), force=args.force, suffixes=(".mat",))
+    inputs = (args.model,)
+    out = output_path(args.out, force=args.force, suffixes=(".npz",), inputs=inputs)
+    mat = output_path(
+        str(out.with_suffix(".mat")), force=args.force, suffixes=(".mat",), inputs=inputs
+    )
     sc = load_model(Path(args.model))
     t0 = time.perf_counter()
     lin, reports = linear_model(
@@ -93,11 +97,12 @@ def run(args: argparse.Namespace) -> int:
         "trim_inputs": lin.trim.w0,
         "trim_shape": lin.trim.s0,
     }
-    out.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(out, **arrays)
-    scipy.io.savemat(
-        mat, {k: (v.astype(object) if v.dtype.kind == "U" else v) for k, v in arrays.items()}
-    )
+    with ResultSet() as rs:  # the .npz and the .mat appear together or not at all
+        np.savez(rs.path(out), **arrays)
+        scipy.io.savemat(
+            rs.path(mat),
+            {k: (v.astype(object) if v.dtype.kind == "U" else v) for k, v in arrays.items()},
+        )
     poles = np.linalg.eigvals(np.array(sys.A))
     osc = poles[poles.imag > 1e-9]
     summary = {

@@ -49,6 +49,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # at any point, start-up included: no traceback, exit 130
+        return interrupted()
+
+
+def interrupted() -> int:
+    """Ctrl-C: one line on stderr, exit code 130 (128 + SIGINT); outputs are atomic."""
+    try:
+        print("acs: interrupted", file=sys.stderr)
+    except (KeyboardInterrupt, OSError):
+        pass
+    return 130
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -62,14 +78,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AcsInputError as exc:
         print(f"acs {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("acs: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of acs
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:  # a late I/O error (disk full, folder removed): no traceback
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"acs {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

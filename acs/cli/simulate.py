@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from acs.cli.common import ProgressBar, output_path, print_json
+from acs.io.atomic import atomic_path
 from acs.io.model_file import load_model
 from acs.io.openloop_file import load_openloop
 from acs.sim.open_loop import OpenLoopFailure, simulate_open_loop
@@ -33,7 +34,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    out = output_path(args.out, force=args.force, suffixes=(".csv",))
+    out = output_path(
+        args.out, force=args.force, suffixes=(".csv",), inputs=(args.model, args.scenario)
+    )
     sc = load_model(Path(args.model))
     plant, run_ = load_openloop(Path(args.scenario)).build(sc)
     if args.step is not None:
@@ -51,8 +54,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
     elapsed = time.perf_counter() - t0
     names, data = res.columns()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    np.savetxt(out, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    with atomic_path(out) as tmp:
+        np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
     E, H = res.energy, np.linalg.norm(res.momentum, axis=1)
     summary = {
         "model": sc.name,

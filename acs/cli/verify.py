@@ -69,6 +69,25 @@ def _out_dir(args: argparse.Namespace, label: str) -> Path:
     return out
 
 
+def _check_outputs(args: argparse.Namespace, model: str, names: list[str]) -> dict[str, Path]:
+    """Output folder per scenario, checked before any flight: no existing result files,
+    a writable location."""
+    from acs.io.atomic import check_output_location
+    from acs.io.result_file import result_paths
+
+    dirs = {}
+    for name in names:
+        out = _out_dir(args, f"{model}-{name}")
+        for p in result_paths(out, name):
+            if p.exists():
+                raise AcsInputError(f"--out: {p} exists; results are never overwritten")
+        if out.exists() and not out.is_dir():
+            raise AcsInputError(f"--out {str(out)!r} is not a folder")
+        check_output_location(out / f"{name}.csv")
+        dirs[name] = out
+    return dirs
+
+
 def _seconds(v: float | None, missing: str = "not settled") -> str:
     return missing if v is None else f"{v:.4g} s"
 
@@ -202,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
                     design.delay if scn.delay is None else scn.delay,
                 )
             )
+    out_dirs = _check_outputs(args, sc.name, [job[0].name for job in jobs])  # before flying
     summaries = []
     failed = False
     for scn, ctrl, act, sens, delay in jobs:
@@ -224,8 +244,7 @@ def run(args: argparse.Namespace) -> int:
             failed = True
             summaries.append({"scenario": scn.name, "passed": False, "failure": str(exc)})
             continue
-        label = f"{sc.name}-{scn.name}"
-        paths = write_result(res, _out_dir(args, label), stem=scn.name)
+        paths = write_result(res, out_dirs[scn.name], stem=scn.name)
         for e in res.events:
             print(f"acs verify: {scn.name}: {e.kind}: {e.message}", file=sys.stderr)
         failed |= not res.passed

@@ -9,8 +9,6 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.design.errors import DesignError
-
 __all__ = ["write_design_outputs"]
 
 
@@ -20,28 +18,38 @@ def write_design_outputs(
     out_dir: Path,
     *,
     force: bool = False,
+    inputs: tuple = (),
 ) -> list[Path]:
     """Write ``design.json`` (the summary) and ``compensator.npz`` (``A, B, C, D, dt`` and
     the input/output/state names of the discrete compensator) into ``out_dir``.
 
-    Existing files are replaced only with ``force`` or when ``out_dir`` lies under a
-    ``reports/`` folder (acs's own generated outputs).
+    Existing files are replaced only with ``force`` or inside the project's own
+    ``reports/`` folder (beside the ``inputs``: :func:`acs.io.atomic.in_project_reports`).
+    Both files appear together or not at all (:class:`acs.io.atomic.ResultSet`).
     """
     import json
 
+    from acs.io.atomic import ResultSet, check_output_folder
+
     out_dir = Path(out_dir)
     files = [out_dir / "design.json", out_dir / "compensator.npz"]
-    generated = "reports" in out_dir.resolve().parts
-    for f in files:
-        if f.exists() and not (force or generated):
-            raise DesignError(f"--out: {f} exists; pass --force to overwrite it")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise DesignError(f"--out {out_dir} is not a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    files[0].write_text(json.dumps(_jsonable(summary), indent=2) + "\n", encoding="utf-8")
+    check_output_folder(out_dir, force=force, names=DESIGN_FILES, inputs=inputs)
+    with ResultSet() as rs:
+        rs.path(files[0]).write_text(
+            json.dumps(_jsonable(summary), indent=2) + "\n", encoding="utf-8"
+        )
+        _save_compensator(rs.path(files[1]), compensator)
+    return files
+
+
+#: The files ``acs design`` writes into its output folder.
+DESIGN_FILES = ("design.json", "compensator.npz")
+
+
+def _save_compensator(path: Path, compensator: object) -> None:
     sys = compensator
     np.savez(
-        files[1],
+        path,
         A=np.asarray(sys.A),  # type: ignore[attr-defined]
         B=np.asarray(sys.B),  # type: ignore[attr-defined]
         C=np.asarray(sys.C),  # type: ignore[attr-defined]
@@ -51,7 +59,6 @@ def write_design_outputs(
         outputs=np.array(sys.output_labels),  # type: ignore[attr-defined]
         states=np.array(sys.state_labels),  # type: ignore[attr-defined]
     )
-    return files
 
 
 def _jsonable(o: object) -> object:

@@ -32,9 +32,11 @@ def write_junit(path: Path, suites: Sequence[tuple[str, float, Sequence[object]]
             elif not i.passed:  # type: ignore[attr-defined]
                 f = ET.SubElement(c, "failure", message=i.message)  # type: ignore[attr-defined]
                 f.text = i.message  # type: ignore[attr-defined]
+    from acs.io.atomic import atomic_path
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
+    with atomic_path(path) as tmp:
+        ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
     return path
 
 

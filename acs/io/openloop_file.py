@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acs.errors import AcsInputError, DataFileError, ModelError
+from acs.errors import AcsInputError, DataFileError
 from acs.io.model_file import dcm_from_zyx_deg
 from acs.io.nodal_csv import read_text
 from acs.io.toml_schema import Table

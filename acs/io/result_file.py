@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from acs.errors import AcsInputError
+from acs.io.atomic import ResultSet
 from acs.verify.result import SimulationResult
 
 __all__ = ["write_result"]
@@ -25,19 +26,25 @@ def write_result(result: SimulationResult, out_dir: Path, *, stem: str | None = 
     Never overwrites: an existing file is an error (:class:`acs.errors.AcsInputError`).
     """
     out_dir = Path(out_dir)
-    stem = stem or result.scenario
-    paths = [out_dir / f"{stem}{ext}" for ext in (".csv", ".npz", ".json")]
+    paths = result_paths(out_dir, stem or result.scenario)
     existing = [str(p) for p in paths if p.exists()]
     if existing:
         raise AcsInputError(f"refusing to overwrite {', '.join(existing)}")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    csv_path, npz_path, json_path = paths
-    with csv_path.open("x", newline="", encoding="utf-8") as fh:
-        csv.writer(fh).writerow(result.names)
-        np.savetxt(fh, result.data, delimiter=",", fmt="%.17g")
-    with npz_path.open("xb") as fh:
-        np.savez(fh, data=result.data, names=np.array(result.names), units=np.array(result.units))
-    with json_path.open("x", encoding="utf-8") as fh:
-        json.dump(result.summary(), fh, indent=2, default=str)
-        fh.write("\n")
+    with ResultSet() as rs:  # the three files appear together or not at all
+        csv_tmp, npz_tmp, json_tmp = (rs.path(p) for p in paths)
+        with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
+            csv.writer(fh).writerow(result.names)
+            np.savetxt(fh, result.data, delimiter=",", fmt="%.17g")
+        with npz_tmp.open("wb") as fh:
+            np.savez(
+                fh, data=result.data, names=np.array(result.names), units=np.array(result.units)
+            )
+        with json_tmp.open("w", encoding="utf-8") as fh:
+            json.dump(result.summary(), fh, indent=2, default=str)
+            fh.write("\n")
     return paths
+
+
+def result_paths(out_dir: Path, stem: str) -> list[Path]:
+    """The files :func:`write_result` writes for ``stem`` (checked before a flight)."""
+    return [Path(out_dir) / f"{stem}{ext}" for ext in (".csv", ".npz", ".json")]

@@ -117,7 +117,12 @@ def _check_value_key(key: str, where: str) -> None:
     parts = key.split(".")
     if len(parts) == 2 and parts[0] == "req" and parts[1]:
         return
-    if len(parts) == 3 and parts[0] in _MARGIN_GROUPS and parts[1] and parts[2] in DEFAULT_TOLERANCES:
+    if (
+        len(parts) == 3
+        and parts[0] in _MARGIN_GROUPS
+        and parts[1]
+        and parts[2] in DEFAULT_TOLERANCES
+    ):
         return
     hint = ""
     if len(parts) == 3 and parts[0] in _MARGIN_GROUPS:
@@ -170,7 +175,11 @@ def read_baseline(path: Path, *, design: str) -> BaselineValues:
     for key in doc:
         if key not in _BASELINE_KEYS:
             close = difflib.get_close_matches(str(key), _BASELINE_KEYS, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f"; allowed: {', '.join(_BASELINE_KEYS)}"
+            hint = (
+                f" (did you mean {close[0]!r}?)"
+                if close
+                else f"; allowed: {', '.join(_BASELINE_KEYS)}"
+            )
             raise AcsInputError(f"unknown key {key!r}{hint}", where=where)
     values = doc.get("values")
     if not isinstance(values, dict):

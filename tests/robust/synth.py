@@ -178,10 +178,14 @@ def f06_text() -> str:
                 f"          CYCLES =  {FREQ_HZ[k]:.6E}         R E A L   E I G E N V E C T O R   N O .{k + 1:11d}",
                 "",
                 "      POINT ID.   TYPE          T1             T2             T3             R1             R2             R3"]  # fmt: skip
-        out.append(f"{1:14d}      G      0.0            0.0            0.0            0.0            0.0            0.0")
+        out.append(
+            f"{1:14d}      G      0.0            0.0            0.0            0.0            0.0            0.0"
+        )
         for g in range(2):
             z = m.phi_t[g, 2, k]
-            out.append(f"{g + 2:14d}      G      0.0            0.0           {z: .6E}   0.0            0.0            0.0")
+            out.append(
+                f"{g + 2:14d}      G      0.0            0.0           {z: .6E}   0.0            0.0            0.0"
+            )
     out.append("0                                   * * * END OF JOB * * *")
     return "\n".join(out) + "\n"
 

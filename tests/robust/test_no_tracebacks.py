@@ -30,7 +30,9 @@ def test_forty_digit_grid_id(tmp_path, capsys):
 def test_bulk_integer_beyond_32_bits(tmp_path, capsys):
     f06, _, bdf = synth.write_nastran(tmp_path)
     bdf.write_text(bdf.read_text().replace("GRID,3,0", "GRID,3" + "0" * 30 + ",0"))
-    code, err = _run(capsys, ["import-nastran", f06, bdf, "--units", "m-kg-s", "--out", tmp_path / "a.npz"])
+    code, err = _run(
+        capsys, ["import-nastran", f06, bdf, "--units", "m-kg-s", "--out", tmp_path / "a.npz"]
+    )
     assert code == 2 and "tiny.bdf" in err and "32-bit" in err
 
 

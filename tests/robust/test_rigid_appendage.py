@@ -77,7 +77,9 @@ def _modal_data(fmt: str, folder: Path) -> str:
         write_nodal_csv(folder / "panel.csv", nodal)
         return 'file = "panel.csv"'
     if fmt == "rigid":
-        return f"rigid = {{ mass_kg = {MASS!r}, com_m = {_vec(COM)}, inertia_kgm2 = {_mat(I_COM)} }}"
+        return (
+            f"rigid = {{ mass_kg = {MASS!r}, com_m = {_vec(COM)}, inertia_kgm2 = {_mat(I_COM)} }}"
+        )
     iface = {"mass_kg": MASS, "first_moment_kgm": (MASS * COM).tolist(),
              "inertia_kgm2": I_HINGE.tolist(), "frequencies_hz": []}  # fmt: skip
     if fmt == "json":
@@ -90,7 +92,9 @@ def _modal_data(fmt: str, folder: Path) -> str:
 
 
 def write_model(folder: Path, fmt: str, kind: str = "hinged") -> Path:
-    hinge = f"axis = [0.0, 0.0, 1.0]\nspring_Nm_per_rad = {K_SPRING!r}\n" if kind == "hinged" else ""
+    hinge = (
+        f"axis = [0.0, 0.0, 1.0]\nspring_Nm_per_rad = {K_SPRING!r}\n" if kind == "hinged" else ""
+    )
     path = folder / f"rigid_{fmt}.toml"
     path.write_text(
         f'schema_version = 1\nname = "rigid_{fmt}"\n[bus]\nmass_kg = {BUS_MASS!r}\n'

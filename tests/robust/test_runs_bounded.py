@@ -19,7 +19,11 @@ def _files(tmp_path, edit_ol=None, edit_cl=None):
             text = text.replace(edit_ol[i], edit_ol[i + 1])
         ol.write_text(text)
     if edit_cl:
-        cl.write_text(cl.read_text().replace(*edit_cl) if isinstance(edit_cl, tuple) else cl.read_text() + edit_cl)
+        cl.write_text(
+            cl.read_text().replace(*edit_cl)
+            if isinstance(edit_cl, tuple)
+            else cl.read_text() + edit_cl
+        )
     return model, ol, cl
 
 
@@ -27,8 +31,15 @@ def _files(tmp_path, edit_ol=None, edit_cl=None):
     ("edit", "field"),
     [
         (("integrator_step_s = 0.01", "integrator_step_s = 1e-300"), "integrator_step_s"),
-        (("duration_s = 2.0", "duration_s = 4.0e6", "output_step_s = 0.1", "output_step_s = 1.0"),
-         "integrator_step_s"),  # 4e6 rows (allowed) of 100 steps each: 4e8 steps
+        (
+            (
+                "duration_s = 2.0",
+                "duration_s = 4.0e6",
+                "output_step_s = 0.1",
+                "output_step_s = 1.0",
+            ),
+            "integrator_step_s",
+        ),  # 4e6 rows (allowed) of 100 steps each: 4e8 steps
         (("output_step_s = 0.1", "output_step_s = 1e-7"), "output_step_s"),
     ],
 )
@@ -46,7 +57,10 @@ def test_open_loop_step_count_is_bounded_up_front(tmp_path, capsys, edit, field)
 def test_open_loop_step_option_is_bounded(tmp_path, capsys):
     model, ol, _ = _files(tmp_path)
     out = tmp_path / "reports" / "o.csv"
-    assert main(["simulate", str(model), "--scenario", str(ol), "--out", str(out), "--step", "1e-300"]) == 2
+    assert (
+        main(["simulate", str(model), "--scenario", str(ol), "--out", str(out), "--step", "1e-300"])
+        == 2
+    )
     assert "--step" in capsys.readouterr().err
 
 

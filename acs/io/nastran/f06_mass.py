@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 
 from acs.errors import DataFileError
-
 from acs.io.nastran._lines import error, is_int_token, printed_floats
 from acs.io.nastran.f06_pages import F06Document
 from acs.io.nastran.results import MassProperties
