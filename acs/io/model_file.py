@@ -191,7 +191,9 @@ def parse_model(doc: Mapping[str, object], *, where: str, base_dir: Path) -> Spa
     for k, entry in enumerate(top.table_list("appendage")):
         appendages.append(_read_appendage(entry, k, where=where, base_dir=Path(base_dir)))
     try:
-        return Spacecraft(name=name, bus=bus, appendages=tuple(appendages), orbit=orbit)
+        return Spacecraft(
+            name=name, bus=bus, appendages=tuple(appendages), orbit=orbit, source=where
+        )
     except ModelError as exc:
         raise exc.located(where) from None
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 import control as ct
 import numpy as np
 
-from acs.errors import AcsInputError
+from acs.errors import AcsInputError, ModelError
 from acs.model.linearise import (
     LinearModel,
     Method,
@@ -70,6 +70,35 @@ def truncate(
     return keep, tuple(reports)
 
 
+def check_mass_matrix(sc: Spacecraft, M: np.ndarray) -> None:
+    """Raise :class:`ModelError` unless the coupled mass matrix is positive definite in
+    double precision (scaled to a unit diagonal; a Cholesky factorisation must succeed and
+    the smallest eigenvalue exceed 1e-13). Data spanning too many orders of magnitude
+    (node positions of 1e40 m, an appendage 1e40 times the bus) fail here, named, rather
+    than as a singular solve later."""
+    with np.errstate(all="ignore"):
+        d = np.sqrt(np.abs(np.diag(M)))
+        ok = bool(np.all(np.isfinite(M)) and np.all(d > 0.0))
+        lam = np.nan
+        if ok:
+            Ms = M / np.outer(d, d)
+            try:
+                np.linalg.cholesky(0.5 * (Ms + Ms.T))
+                lam = float(np.linalg.eigvalsh(0.5 * (Ms + Ms.T))[0])
+            except np.linalg.LinAlgError:
+                ok = False
+            ok = ok and lam > 1e-13
+    if not ok:
+        names = ", ".join(repr(a.name) for a in sc.appendages) or "none"
+        raise ModelError(
+            "the coupled mass matrix is not positive definite to double precision "
+            f"(smallest scaled eigenvalue {lam:.3g}): the bus and appendage data (appendages "
+            f"{names}) span too many orders of magnitude; check positions, masses and "
+            "inertias for unit mistakes",
+            where=sc.source or None,
+        )
+
+
 def linear_model(
     sc: Spacecraft,
     *,
@@ -94,6 +123,7 @@ def linear_model(
         if method is Method.AD
         else analytic_second_order(plant, tr)
     )
+    check_mass_matrix(sc, so.M)
     sys = to_state_space(plant, so, name=name or sc.name, s0=tr.s0)
     lin = LinearModel(
         sys=sys,

@@ -469,12 +469,14 @@ class Orbit:
 
 @dataclass(frozen=True, kw_only=True)
 class Spacecraft:
-    """Bus + appendages + orbit. Appendage names are unique."""
+    """Bus + appendages + orbit. Appendage names are unique. ``source``: the model file it
+    was read from (named in messages about the assembled model), or ``""``."""
 
     name: str
     bus: Bus
     appendages: tuple[Appendage, ...]
     orbit: Orbit | None = None
+    source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         names = [a.name for a in self.appendages]

@@ -8,7 +8,9 @@ run in-process. Every example must:
 
 * return 0, 1 or 2 -- any exception escaping ``main`` (a traceback) fails the test;
 * finish within :data:`EXAMPLE_TIMEOUT_S` (SIGALRM; zero hangs);
-* on exit 2, name the mutated file in the one-line message and leave no output behind
+* on exit 2, name the mutated file in the one-line message (or, for an appendage data
+  file whose values break the assembled model, the model file and the appendages) and
+  leave no output behind
   (no new file anywhere under the run folder); on exit 1 of ``acs simulate`` (a failed
   simulation) likewise leave no output.
 
@@ -217,7 +219,12 @@ def _run_example(kind: str, mutate: Callable[[Path], None]) -> None:
         assert code in (0, 1, 2), (code, message)
         assert "Traceback" not in message, message
         if code == 2:
-            assert target in message, f"exit 2 without naming {target}: {message!r}"
+            # a data file's values can make the assembled model unusable: the model file
+            # that names it is then named, with the appendages
+            named = target in message or (
+                target.startswith("wing.") and "tiny.toml" in message and "appendage" in message
+            )
+            assert named, f"exit 2 without naming {target}: {message!r}"
         if code == 2 or (code == 1 and argv[0] == "simulate"):
             left = sorted(str(p.relative_to(folder)) for p in _files(folder) - before)
             assert not left, f"exit {code} left {left}: {message!r}"
