@@ -39,6 +39,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "(default: from PARAM UNITSYS)",
     )
     parser.add_argument("--interface-grid", type=int, metavar="ID", help="clamp/hinge grid id")
+    parser.add_argument(
+        "--interface-point",
+        metavar="X,Y,Z",
+        help="clamp/hinge point in the files' length unit, basic axes (MEFFMASS imports "
+        "without bulk data; with --interface-grid: that grid's position)",
+    )
     parser.add_argument("--modes", type=int, metavar="N", help="keep at most N elastic modes")
     parser.add_argument("--max-freq-hz", type=float, metavar="F", help="drop modes above F Hz")
     parser.add_argument(
@@ -62,10 +68,19 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     units = None if args.units is None else UnitSystem.parse(args.units, where="--units")
     extra = {} if args.zeta is None else {"zeta": args.zeta}
+    point = None
+    if args.interface_point is not None:
+        try:
+            point = tuple(float(v) for v in args.interface_point.split(","))
+        except ValueError:
+            point = None
+        if point is None or len(point) != 3:
+            raise AcsInputError(f"--interface-point must be X,Y,Z, got {args.interface_point!r}")
     options = ImportOptions(
         units=units,
         wtmass=args.wtmass,
         interface_grid=args.interface_grid,
+        interface_point=point,
         n_modes=args.modes,
         max_freq_hz=args.max_freq_hz,
         rigid_body_hz=args.rigid_body_hz,

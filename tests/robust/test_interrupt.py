@@ -27,7 +27,7 @@ from tests.robust import synth
 
 ROOT = Path(__file__).resolve().parents[2]
 #: Points per command in the default run and in the slow run.
-DEFAULT_POINTS, SLOW_POINTS = 3, 20
+DEFAULT_POINTS, SLOW_POINTS = 3, 20  # both runs are `slow` (subprocesses)
 OPENLOOP = synth.OPENLOOP_TOML.replace("duration_s = 2.0", "duration_s = 20.0").replace(
     "output_step_s = 0.1", "output_step_s = 0.002"
 )  # 10,001 rows: a write phase worth interrupting
@@ -101,6 +101,7 @@ def _verify_points(tmp_path: Path, n: int, rng: random.Random) -> None:
                 assert z["data"].shape[0] == rows - 1
 
 
+@pytest.mark.slow  # a subprocess start-up is seconds: 4 runs exceed the default budget
 @pytest.mark.parametrize("command", ["simulate", "verify"])
 def test_sigint_at_random_points(tmp_path, command):
     rng = random.Random(12)

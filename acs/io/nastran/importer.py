@@ -152,7 +152,7 @@ def import_nastran(
             f"MEFFMASS(PRINT,ALL) (docs/nastran.md){cut}",
             where=f"{first.source}:{first.n_lines}" if first.n_lines else first.source,
         )
-    point, grid = _interface_point(options, bulk, meff)
+    point, grid, point_note = _interface_point(options, bulk, meff)
     modes, kept, warnings = interface_modes(
         meff=meff, table=table, units=units, options=options,
         interface_point=point, reference_point=_reference_point(meff, bulk),
@@ -164,7 +164,8 @@ def import_nastran(
         interface_position_m=point * units.length_m, n_nodes=0, nastran_modes=kept,
         n_modes_in_file=n_in_file, frequencies_hz=modes.Omega / (2 * np.pi),
         total_mass_kg=total, centre_of_mass_m=com, effective_mass_fraction=frac,
-        solver_total_fraction=meff.total_fraction, warnings=_file_warnings(results) + warnings,
+        solver_total_fraction=meff.total_fraction,
+        warnings=_file_warnings(results) + point_note + tuple(warnings),
     )  # fmt: skip
     return NastranImport(modes=None, interface=modes, summary=summary)
 
@@ -293,12 +294,21 @@ def _mass_table(results: list[SolverResults], key: ResultKey) -> MassProperties 
 
 def _interface_point(
     options: ImportOptions, bulk: BulkModel | None, meff: EffectiveMassTables
-) -> tuple[np.ndarray, int | None]:
+) -> tuple[np.ndarray, int | None, tuple[str, ...]]:
+    """The interface point (file units, basic), its grid id, and a warning if it is a guess."""
+    if options.interface_point is not None:
+        return np.array(options.interface_point), options.interface_grid, ()
     if options.interface_grid is None:
-        return np.zeros(3), None
+        note = (
+            f"{meff.source}: no interface point given and no bulk data: the basic origin is "
+            "taken as the interface (clamp/hinge) point; give --interface-point X,Y,Z (or "
+            "--interface-grid ID with the deck) if it is elsewhere"
+        )
+        return np.zeros(3), None, (note,)
     if bulk is None:
         raise DataFileError(
-            f"interface grid {options.interface_grid} needs the grid positions: give the deck",
+            f"interface grid {options.interface_grid} needs the grid positions: give the deck "
+            "or the position with --interface-point X,Y,Z",
             where=meff.source,
         )
     index = bulk.index()
@@ -307,7 +317,7 @@ def _interface_point(
             f"interface grid {options.interface_grid} does not exist in the bulk data",
             where=bulk.source,
         )
-    return bulk.positions[index[options.interface_grid]], options.interface_grid
+    return bulk.positions[index[options.interface_grid]], options.interface_grid, ()
 
 
 def _reference_point(meff: EffectiveMassTables, bulk: BulkModel | None) -> np.ndarray:

@@ -78,6 +78,9 @@ class ImportOptions:
     wtmass : ``PARAM WTMASS`` override; None = from the deck or f06 echo (default 1.0).
     interface_grid : grid id of the clamp/hinge point; None = the one grid with zero
         eigenvectors that an element connects (else an error listing candidates).
+    interface_point : (x, y, z) of the clamp/hinge point in the files' length unit, basic
+        axes: for MEFFMASS-only imports without bulk data (with ``interface_grid``, the
+        position of that grid). None and no grid: the basic origin, with a warning.
     n_modes : keep at most this many elastic modes (lowest first).
     max_freq_hz : keep only modes at or below this frequency.
     rigid_body_hz : modes below this frequency, or with a negative eigenvalue, are rigid-body
@@ -94,6 +97,7 @@ class ImportOptions:
     units: UnitSystem | None = None
     wtmass: float | None = None
     interface_grid: int | None = None
+    interface_point: tuple[float, float, float] | None = None
     n_modes: int | None = None
     max_freq_hz: float | None = None
     rigid_body_hz: float = 0.01
@@ -133,6 +137,15 @@ class ImportOptions:
             "bar_rotary_inertia must be true, false or absent",
             self.bar_rotary_inertia,
         )
+        if self.interface_point is not None:
+            pt = self.interface_point
+            _check(
+                isinstance(pt, list | tuple) and len(pt) == 3 and all(_finite(v) for v in pt)
+                and all(abs(v) <= 1e100 for v in pt),
+                "interface_point must be three finite numbers (x, y, z)",
+                pt,
+            )  # fmt: skip
+            object.__setattr__(self, "interface_point", tuple(float(v) for v in pt))
         for name in ("interface_grid", "subcase", "superelement"):
             value = getattr(self, name)
             _check(
