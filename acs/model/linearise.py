@@ -179,7 +179,9 @@ def trim(plant: NonlinearPlant, op: OperatingPoint) -> Trim:
     for name, ang in op.hinge_angles.items():
         if name not in L.hinge_names:
             raise ModelError(
-                f"--hinge-angle: no hinged appendage {name!r}; hinged: {list(L.hinge_names)}"
+                f"hinge angle for {name!r} (--hinge-angle NAME=DEG, or plant.hinge_angles_deg "
+                f"of a design file): no hinged appendage of that name; hinged: "
+                f"{list(L.hinge_names)}"
             )
         s0[L.hinge_names.index(name)] = ang
     for i, part in enumerate(p for p in plant.parts if p.spec.hinged):

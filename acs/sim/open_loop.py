@@ -55,6 +55,7 @@ class OpenLoopRun:
             step_field="integrator_step_s (or --step)",
             output_step=self.output_step,
         )
+        _check_grid(self)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -91,6 +92,24 @@ class OpenLoopResult:
             ]
         )
         return names, data
+
+
+def _check_grid(run: OpenLoopRun) -> None:
+    """The time grid: duration a multiple of the output step, segment ends on the grid."""
+    n_out = round(run.duration / run.output_step)
+    if abs(n_out * run.output_step - run.duration) > 1e-9 * run.duration:
+        raise AcsInputError(
+            f"duration_s = {run.duration:g} s is not a multiple of output_step_s = "
+            f"{run.output_step:g} s"
+        )
+    for k, seg in enumerate(run.segments, start=1):
+        for name, t in (("t_start_s", seg.t_start), ("t_end_s", seg.t_end)):
+            step = t / run.output_step
+            if abs(step - round(step)) > 1e-9 and t < run.duration:
+                raise AcsInputError(
+                    f"input {k}: {name} = {t:g} s is not on the output grid (output_step_s = "
+                    f"{run.output_step:g} s): inputs change only at output times"
+                )
 
 
 def _inputs_at(run: OpenLoopRun, t: float, nw: int) -> np.ndarray:
