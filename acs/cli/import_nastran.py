@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 from acs.errors import AcsInputError
+from acs.io.atomic import atomic_path, check_output_file
 from acs.io.nastran.options import UnitSystem
 
 NAME = "import-nastran"
@@ -37,6 +38,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "(default: from PARAM UNITSYS)",
     )
     parser.add_argument("--interface-grid", type=int, metavar="ID", help="clamp/hinge grid id")
+    parser.add_argument(
+        "--interface-point",
+        metavar="X,Y,Z",
+        help="clamp/hinge point in the files' length unit, basic axes (MEFFMASS imports "
+        "without bulk data; with --interface-grid: that grid's position)",
+    )
     parser.add_argument("--modes", type=int, metavar="N", help="keep at most N elastic modes")
     parser.add_argument("--max-freq-hz", type=float, metavar="F", help="drop modes above F Hz")
     parser.add_argument(
@@ -63,10 +70,19 @@ def run(args: argparse.Namespace) -> int:
 
     units = None if args.units is None else UnitSystem.parse(args.units, where="--units")
     extra = {} if args.zeta is None else {"zeta": args.zeta}
+    point = None
+    if args.interface_point is not None:
+        try:
+            point = tuple(float(v) for v in args.interface_point.split(","))
+        except ValueError:
+            point = None
+        if point is None or len(point) != 3:
+            raise AcsInputError(f"--interface-point must be X,Y,Z, got {args.interface_point!r}")
     options = ImportOptions(
         units=units,
         wtmass=args.wtmass,
         interface_grid=args.interface_grid,
+        interface_point=point,
         n_modes=args.modes,
         max_freq_hz=args.max_freq_hz,
         rigid_body_hz=args.rigid_body_hz,
@@ -75,21 +91,20 @@ def run(args: argparse.Namespace) -> int:
         superelement=args.superelement,
         **extra,
     )
-    out: Path = args.out
-    if out.exists() and not args.force:
-        raise AcsInputError(f"{out} exists; use --force to overwrite it")
-    if out.suffix.lower() not in (".npz", ".json"):
-        raise AcsInputError(f"--out must end in .npz or .json, got {str(out)!r}")
+    out: Path = check_output_file(
+        str(args.out), force=args.force, suffixes=(".npz", ".json"), inputs=tuple(args.files)
+    )
     result = import_nastran(args.files, options)
     want = ".npz" if result.modes is not None else ".json"
     if out.suffix.lower() != want:
         kind = "nodal modes (NPZ)" if want == ".npz" else "an interface model (JSON)"
         raise AcsInputError(f"these files give {kind}: --out must end in {want}, got {str(out)!r}")
-    if result.modes is not None:
-        write_nodal_npz(out, result.modes)
-    else:
-        assert result.interface is not None
-        write_interface_json(out, result.interface)
+    with atomic_path(out) as tmp:
+        if result.modes is not None:
+            write_nodal_npz(tmp, result.modes)
+        else:
+            assert result.interface is not None
+            write_interface_json(tmp, result.interface)
     summary = result.summary
     if args.json:
         print(json.dumps({**summary.to_dict(), "out": str(out)}, indent=2))
