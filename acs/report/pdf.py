@@ -25,7 +25,9 @@ WRAP = {2: 90, 3: 60, 4: 48, 5: 40, 6: 34, 7: 30, 8: 26}
 
 def _wrap(v: str, ncol: int) -> str:
     width = WRAP.get(ncol, 22)
-    return "\n".join(textwrap.wrap(str(v), width)) if len(str(v)) > width else str(v)
+    if len(str(v)) <= width:
+        return str(v)
+    return "\n".join(textwrap.wrap(str(v), width, break_on_hyphens=False))
 
 
 def _pages(t: Table, lines: Sequence[str] = ()) -> list[Figure]:

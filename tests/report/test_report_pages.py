@@ -54,6 +54,7 @@ def _pdf_texts(monkeypatch, review, figs) -> list[str]:  # noqa: ANN001
     """Every text drawn on the PDF's pages (the pages' Figure objects, recorded)."""
     from matplotlib.backends.backend_pdf import PdfPages
 
+    from matplotlib.table import Table
     from matplotlib.text import Text
 
     from acs.report.pdf import write_pdf
@@ -64,6 +65,8 @@ def _pdf_texts(monkeypatch, review, figs) -> list[str]:  # noqa: ANN001
     def record(self, figure=None, **kw):  # noqa: ANN001, ANN003, ANN202
         for t in figure.findobj(Text):
             seen.append(t.get_text())
+        for tab in figure.findobj(Table):  # cells are not children in findobj's walk
+            seen += [c.get_text().get_text() for c in tab.get_celld().values()]
         return real(self, figure, **kw)
 
     monkeypatch.setattr(PdfPages, "savefig", record)
