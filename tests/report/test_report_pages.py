@@ -66,7 +66,7 @@ def _pdf_texts(monkeypatch, review, figs) -> list[str]:  # noqa: ANN001
         for t in figure.findobj(Text):
             seen.append(t.get_text())
         for tab in figure.findobj(Table):  # cells are not children in findobj's walk
-            seen += [c.get_text().get_text() for c in tab.get_celld().values()]
+            seen.extend(c.get_text().get_text() for c in tab.get_celld().values())
         return real(self, figure, **kw)
 
     monkeypatch.setattr(PdfPages, "savefig", record)
@@ -87,7 +87,7 @@ def test_pdf_has_every_table_title(small, monkeypatch) -> None:  # noqa: ANN001
     assert {"Flexible modes, ±20 % dispersion", "Nonlinear flights"} - set(titles) == {
         "Nonlinear flights"
     }  # no flights: --no-fly
-    texts = _pdf_texts(monkeypatch, review, review_figures(review))
+    texts = _pdf_texts(monkeypatch, review, [])  # the table pages
     for t in [f"{review.spec.name}: requirements", *titles]:
         assert t in texts, t
     for t in tables:  # every cell of every table is on a page (wrapped cells joined)
