@@ -35,6 +35,11 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--force", action="store_true", help="write into a non-empty --out folder")
     p.add_argument("--no-fly", action="store_true", help="skip the nonlinear flights")
     p.add_argument("--json", action="store_true", help="print the summaries as JSON")
+    p.add_argument(
+        "--compare",
+        action="store_true",
+        help="also write a page overlaying the designs (reports/compare/ or DIR/compare/)",
+    )
     add_progress_arg(p)
 
 
@@ -87,6 +92,11 @@ def run(args: argparse.Namespace) -> int:
 
     # Bad input first, before minutes of computation: every design must load.
     specs = [load_spec(p, need_requirements=True) for p in args.designs]
+    if args.compare and len(specs) < 2:
+        from acs.errors import AcsInputError
+
+        raise AcsInputError(f"--compare needs at least two designs, got {len(specs)}")
+    reviews = []
     outs = [_out_dir(args, s.name) for s in specs]
     failed = False
     summaries = []
@@ -95,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         review, inputs = review_spec(
             spec, fly=not args.no_fly, progress=progress_for(path.stem, args.progress)
         )
+        reviews.append(review)
         bpath = baseline_path(spec)
         comparison = compare_baseline(spec, review, bpath)
         files = write_report(
@@ -135,6 +146,12 @@ def run(args: argparse.Namespace) -> int:
                 for c in comparison.regressions:
                     print(f"  {c.message}")
             print(f"wrote {files.html}, {files.pdf}, {files.json}\n")
+    if args.compare:
+        from acs.report.compare import write_comparison
+
+        page = write_comparison(reviews, (args.out or Path("reports")) / "compare")
+        if not args.json:
+            print(f"wrote {page}")
     if args.json:
         text = json.dumps(summaries if len(summaries) > 1 else summaries[0], indent=2, default=str)
         sys.stdout.write(text + "\n")
