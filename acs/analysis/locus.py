@@ -114,8 +114,16 @@ class RootLocus(Result):
 def scaled(loop: FeedbackLoop, k: float) -> FeedbackLoop:
     """``loop`` with its controller's output scaled by ``k`` (same plant, delays, sign)."""
     K = loop.controller
-    Ks = ct.ss(K.A, K.B, k * np.asarray(K.C), k * np.asarray(K.D), K.dt,
-               inputs=list(K.input_labels), outputs=list(K.output_labels), name=K.name)
+    Ks = ct.ss(
+        K.A,
+        K.B,
+        k * np.asarray(K.C),
+        k * np.asarray(K.D),
+        K.dt,
+        inputs=list(K.input_labels),
+        outputs=list(K.output_labels),
+        name=K.name,
+    )
     plant = loop.continuous if loop.embedded_delays else loop.plant
     return FeedbackLoop(
         plant,
@@ -131,7 +139,7 @@ def scaled(loop: FeedbackLoop, k: float) -> FeedbackLoop:
     )
 
 
-def root_locus(loop: FeedbackLoop, gains: Sequence[float] | None = None) -> RootLocus:
+def root_locus(loop: FeedbackLoop, gains: Sequence[float] | FloatArray | None = None) -> RootLocus:
     """Closed-loop poles of ``loop`` with the controller times each gain (default 61
     gains log-spaced over 0.1..10, 1 included)."""
     g = np.geomspace(0.1, 10.0, 61) if gains is None else np.asarray(gains, float)
@@ -159,8 +167,9 @@ def root_locus(loop: FeedbackLoop, gains: Sequence[float] | None = None) -> Root
         while hi < g.size - 1 and stable[hi + 1]:
             hi += 1
         rng = (float(g[lo]), float(g[hi]))
-    return RootLocus(name=loop.name, dt=loop.dt, gains=g, s=np.array(rows), stable=stable,
-                     stable_range=rng)
+    return RootLocus(
+        name=loop.name, dt=loop.dt, gains=g, s=np.array(rows), stable=stable, stable_range=rng
+    )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -192,8 +201,9 @@ def open_loop_response(
     n = L.shape[1]
     chans = np.stack([loop_at_a_time(L, j) for j in range(n)], axis=1)
     det = np.linalg.det(np.eye(n)[None] + L) - 1.0
-    return OpenLoopResponse(at=at, channels=loop.channels(at), omega=w, L=L, channel_L=chans,
-                            det_minus_one=det)
+    return OpenLoopResponse(
+        at=at, channels=loop.channels(at), omega=w, L=L, channel_L=chans, det_minus_one=det
+    )
 
 
 __all__ = [

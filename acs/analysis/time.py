@@ -131,7 +131,9 @@ class StepInfo(Result):
     settle: float
 
 
-def step_info(t: FloatArray, y: FloatArray, *, final: float = 1.0, settle: float = 0.02) -> StepInfo:
+def step_info(
+    t: FloatArray, y: FloatArray, *, final: float = 1.0, settle: float = 0.02
+) -> StepInfo:
     """``stepinfo`` of ``y(t)`` (see :class:`StepInfo`), ``t[0]`` the step time.
 
     Rise and settling instants are interpolated linearly between samples (as
@@ -140,7 +142,9 @@ def step_info(t: FloatArray, y: FloatArray, *, final: float = 1.0, settle: float
     t = np.asarray(t, float)
     y = np.asarray(y, float)
     if t.ndim != 1 or y.shape != t.shape or t.size < 2:
-        raise AcsInputError(f"step_info: t and y must be 1-D of equal length, got {t.shape}, {y.shape}")
+        raise AcsInputError(
+            f"step_info: t and y must be 1-D of equal length, got {t.shape}, {y.shape}"
+        )
     if final == 0.0 or not np.isfinite(final):
         raise AcsInputError(f"step_info: final must be finite and nonzero, got {final}")
     t = t - t[0]
@@ -177,7 +181,9 @@ def step_info(t: FloatArray, y: FloatArray, *, final: float = 1.0, settle: float
     )
 
 
-def unit_step(response: TimeResponse, initial_error: FloatArray, *, label: str | None = None) -> TimeResponse:
+def unit_step(
+    response: TimeResponse, initial_error: FloatArray, *, label: str | None = None
+) -> TimeResponse:
     """The attitude errors of ``response`` after a reference step, as unit step responses:
     ``y_i = 1 - e_i / e_i(0)`` with ``initial_error`` the signed error ``e_i(0)`` each starts
     from (signals starting at zero error are dropped)."""

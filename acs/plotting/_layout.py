@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.text import Text
+from matplotlib.text import Annotation, Text
 from matplotlib.ticker import ScalarFormatter
 from matplotlib.transforms import Bbox
 
@@ -119,12 +119,14 @@ def fixed_texts(fig: Figure) -> list[Text]:
     """Titles, axis labels and legend texts of ``fig`` (what labels must not cover)."""
     out: list[Text] = []
     for a in fig.axes:
-        out += [a.title, a._left_title, a._right_title, a.xaxis.label, a.yaxis.label]  # noqa: SLF001
+        out += [a.title, a.xaxis.label, a.yaxis.label]
+        out += [getattr(a, k) for k in ("_left_title", "_right_title") if hasattr(a, k)]
         leg = a.get_legend()
         if leg is not None:
             out += list(leg.get_texts())
-    if fig._suptitle is not None:  # noqa: SLF001
-        out.append(fig._suptitle)  # noqa: SLF001
+    sup = getattr(fig, "_suptitle", None)
+    if sup is not None:
+        out.append(sup)
     return [t for t in out if t.get_visible() and t.get_text()]
 
 
@@ -142,10 +144,10 @@ def declutter(fig: Figure, labels: Sequence[Text]) -> int:
     for t in labels:
         if not t.get_visible():
             continue
-        base = getattr(t, "xyann", None)
+        base = t.xyann if isinstance(t, Annotation) else None
         ok = False
         for dx, dy in NUDGES if base is not None else ((0, 0),):
-            if base is not None:
+            if isinstance(t, Annotation) and base is not None:
                 t.xyann = (base[0] + dx, base[1] + dy)
             b = _box(t, renderer)
             if not any(b.overlaps(p) for p in placed) and _inside(t, b, renderer):
@@ -154,7 +156,7 @@ def declutter(fig: Figure, labels: Sequence[Text]) -> int:
         if ok:
             placed.append(b)
         else:
-            if base is not None:
+            if isinstance(t, Annotation) and base is not None:
                 t.xyann = base
             t.set_visible(False)
             hidden += 1

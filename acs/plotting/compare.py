@@ -33,7 +33,10 @@ def plot_bode_overlay(
     fig = new_figure((7.5, 6.2))
     am, ap = fig.subplots(2, 1, sharex=True)
     pas = [point(a, at) for a in analyses]
-    ranges = [frequency_range(a, pa, list(range(len(pa.channels)))) for a, pa in zip(analyses, pas, strict=True)]
+    ranges = [
+        frequency_range(a, pa, list(range(len(pa.channels))))
+        for a, pa in zip(analyses, pas, strict=True)
+    ]
     wmin, wmax = min(r[0] for r in ranges), max(r[1] for r in ranges)
     mags = []
     for k, (a, pa) in enumerate(zip(analyses, pas, strict=True)):
@@ -44,8 +47,14 @@ def plot_bode_overlay(
             lj = pa.channel_L[sel, j]
             mags.append(_db(lj))
             pm = ch.classical.phase_margin_deg
-            am.semilogx(f, mags[-1], color=colour, ls=STYLES[j % len(STYLES)], lw=1.0,
-                        label=f"{a.name} {ch.channel} (PM {pm:.3g}°)")
+            am.semilogx(
+                f,
+                mags[-1],
+                color=colour,
+                ls=STYLES[j % len(STYLES)],
+                lw=1.0,
+                label=f"{a.name} {ch.channel} (PM {pm:.3g}°)",
+            )
             ap.semilogx(f, _wrapped(_phase(lj)), color=colour, ls=STYLES[j % len(STYLES)], lw=1.0)
     am.axhline(0.0, color="k", lw=0.6)
     ap.axhline(-180.0, color="k", lw=0.6, ls="--")
@@ -72,8 +81,14 @@ def plot_step_overlay(steps: Sequence[tuple[str, TimeResponse]], *, title: str) 
     a = fig.add_subplot()
     for k, (name, r) in enumerate(steps):
         for j, n in enumerate(r.names):
-            a.plot(r.t, r.y[:, j], color=f"C{k % 10}", ls=STYLES[j % len(STYLES)], lw=1.0,
-                   label=f"{name} {n}")
+            a.plot(
+                r.t,
+                r.y[:, j],
+                color=f"C{k % 10}",
+                ls=STYLES[j % len(STYLES)],
+                lw=1.0,
+                label=f"{name} {n}",
+            )
     a.axhline(1.0, color="k", lw=0.6)
     a.set_xlabel("time (s)")
     a.set_ylabel("normalised response (–)")

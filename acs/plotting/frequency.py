@@ -18,7 +18,7 @@ from matplotlib.patches import Circle, Rectangle
 from matplotlib.text import Text
 
 from acs.analysis.analyse import LoopAnalysis
-from acs.analysis.disk import disk_gain_phase
+from acs.analysis.disk import DiskMargin, disk_gain_phase
 from acs.analysis.freqresp import PlantMode
 from acs.analysis.loop import LoopPoint
 from acs.plotting._common import axes, axes_pair, channel_indices, point
@@ -97,9 +97,10 @@ def _mark_modes(
     k = unit.scale
     for m in shown:
         for a in axs:
-            a.axvline(_shown_omega(m) * k, color="0.6", lw=0.6, ls="-." if m.aliased else ":",
-                      zorder=0)
-    out = []
+            a.axvline(
+                _shown_omega(m) * k, color="0.6", lw=0.6, ls="-." if m.aliased else ":", zorder=0
+            )
+    out: list[Text] = []
     for m in labelled:
         tag = f"{m.name} {m.freq_hz:.3g} Hz" + (" (aliased)" if m.aliased else "")
         out.append(
@@ -132,8 +133,9 @@ def _shade(ax: Axes, bands: Sequence[RequirementBand], unit: FrequencyUnit, top:
             label=(b.label or "requirement") if i == 0 else None,
             zorder=0.5,
         )
-        ax.hlines(b.level_db, b.omega_lo * unit.scale, b.omega_hi * unit.scale,
-                  color="tab:red", lw=0.8)
+        ax.hlines(
+            b.level_db, b.omega_lo * unit.scale, b.omega_hi * unit.scale, color="tab:red", lw=0.8
+        )
 
 
 def _margin_legend(ch) -> str:  # noqa: ANN001
@@ -187,7 +189,7 @@ def plot_bode(
         lj = pa.channel_L[sel, j]
         mags.append(_db(lj))
         (line,) = am.semilogx(f, mags[-1], lw=1.0, label=_margin_legend(ch))
-        colour = line.get_color()
+        colour = str(line.get_color())
         ph = _phase(lj)
         ap.semilogx(f, _wrapped(ph) if wrap_phase else ph, lw=1.0, color=colour)
         labels += _mark_margins(ch, am, ap, colour, w[sel], ph, wmin, wmax, u, wrap_phase)
@@ -247,8 +249,14 @@ def _mark_margins(
         ap.plot(c.omega * k, y, "o", ms=3.5, color=colour)
         if ref is not None:
             ap.vlines(c.omega * k, ref, y, color=colour, lw=1.6)
-        t = ap.annotate(f"PM {c.phase_margin_deg:.3g}°", (c.omega * k, y), fontsize=6,
-                        color=colour, xytext=(4, 4), textcoords="offset points")
+        t = ap.annotate(
+            f"PM {c.phase_margin_deg:.3g}°",
+            (c.omega * k, y),
+            fontsize=6,
+            color=colour,
+            xytext=(4, 4),
+            textcoords="offset points",
+        )
         (first if binding else rest).append(t)
     bind = {m.gain_margin_omega, m.gain_reduction_omega}
     for pc in m.phase_crossings:
@@ -257,9 +265,16 @@ def _mark_margins(
         am.plot(pc.omega * k, pc.gain_db, "s", ms=3, mfc="none", color=colour)
         if pc.omega in bind:
             am.vlines(pc.omega * k, 0.0, pc.gain_db, color=colour, lw=1.6)
-            first.append(am.annotate(f"GM {pc.margin_db:.3g} dB", (pc.omega * k, pc.gain_db),
-                                     fontsize=6, color=colour, xytext=(4, -9),
-                                     textcoords="offset points"))
+            first.append(
+                am.annotate(
+                    f"GM {pc.margin_db:.3g} dB",
+                    (pc.omega * k, pc.gain_db),
+                    fontsize=6,
+                    color=colour,
+                    xytext=(4, -9),
+                    textcoords="offset points",
+                )
+            )
     return first + rest
 
 
@@ -359,13 +374,29 @@ def nyquist_figure(
         ok = np.isfinite(lj)
         (line,) = a.plot(lj[ok].real, lj[ok].imag, lw=1.1, label=f"{name} (ω ≥ 0)")
         c = line.get_color()
-        a.plot(lj[ok].real, -lj[ok].imag, lw=0.7, ls=(0, (4, 3)), color=c, alpha=0.7,
-               label="mirror (ω < 0)" if k == 0 else None)
+        a.plot(
+            lj[ok].real,
+            -lj[ok].imag,
+            lw=0.7,
+            ls=(0, (4, 3)),
+            color=c,
+            alpha=0.7,
+            label="mirror (ω < 0)" if k == 0 else None,
+        )
         if modulus_margins is not None and np.isfinite(modulus_margins[k]):
             r = modulus_margins[k]
             a.add_patch(Circle((-1.0, 0.0), r, fill=True, color=c, alpha=0.06, lw=0))
-            a.add_patch(Circle((-1.0, 0.0), r, fill=False, ls="-.", lw=1.0, color=c,
-                               label=f"{name} modulus margin {r:.2f}"))
+            a.add_patch(
+                Circle(
+                    (-1.0, 0.0),
+                    r,
+                    fill=False,
+                    ls="-.",
+                    lw=1.0,
+                    color=c,
+                    label=f"{name} modulus margin {r:.2f}",
+                )
+            )
     a.add_patch(Circle((0.0, 0.0), 1.0, fill=False, color="0.55", lw=0.7, label="|L| = 1"))
     a.plot(-1.0, 0.0, "r+", ms=11, mew=1.5, label="critical point −1")
     a.set_xlim(-limit, limit)
@@ -404,11 +435,20 @@ def plot_sensitivity(
         with np.errstate(divide="ignore", invalid="ignore"):
             s_db, t_db = _db(1 / (1 + lj)), _db(lj / (1 + lj))
         curves += [s_db, t_db]
-        (line,) = a.semilogx(f, s_db, lw=1.0,
-                             label=f"|S| {ch.channel} (peak {20 * np.log10(ch.sensitivity_peak):.3g} dB)")
+        (line,) = a.semilogx(
+            f,
+            s_db,
+            lw=1.0,
+            label=f"|S| {ch.channel} (peak {20 * np.log10(ch.sensitivity_peak):.3g} dB)",
+        )
         a.semilogx(f, t_db, lw=1.0, ls="--", color=line.get_color(), label=f"|T| {ch.channel}")
-        a.plot(ch.sensitivity_peak_omega * u.scale, 20 * np.log10(ch.sensitivity_peak), "v",
-               color=line.get_color(), ms=5)
+        a.plot(
+            ch.sensitivity_peak_omega * u.scale,
+            20 * np.log10(ch.sensitivity_peak),
+            "v",
+            color=line.get_color(),
+            ms=5,
+        )
     n = pa.L.shape[1]
     if n > 1:
         eye = np.eye(n)
@@ -479,7 +519,9 @@ def plot_disk_margins(
     u = FrequencyUnit.of(unit)
     fig, ag, ap = axes_pair(ax)
     wmin, wmax = frequency_range(analysis, pa, list(range(len(pa.channels))))
-    disks = [(ch.channel, ch.disk, None) for ch in pa.channels]
+    disks: list[tuple[str, DiskMargin, str | None]] = [
+        (ch.channel, ch.disk, None) for ch in pa.channels
+    ]
     disks.append(("multiloop", pa.multiloop_disk, "k"))
     gm_all = []
     for name, d, colour in disks:
@@ -493,14 +535,19 @@ def plot_disk_margins(
         gm_all.append(gm)
         dgm = min(-d.gain_margin_db[0], d.gain_margin_db[1])
         lw = 1.4 if colour else 1.0
-        (line,) = ag.semilogx(d.omega_grid[sel] * u.scale, gm, lw=lw, color=colour,
-                              label=f"{name}: ±{dgm:.3g} dB, ±{d.phase_margin_deg:.3g}° "
-                              f"@ {d.omega * HZ:.3g} Hz")
+        (line,) = ag.semilogx(
+            d.omega_grid[sel] * u.scale,
+            gm,
+            lw=lw,
+            color=colour,
+            label=f"{name}: ±{dgm:.3g} dB, ±{d.phase_margin_deg:.3g}° @ {d.omega * HZ:.3g} Hz",
+        )
         ap.semilogx(d.omega_grid[sel] * u.scale, gp[:, 2], lw=lw, color=line.get_color())
         if wmin <= d.omega <= wmax:
             ag.plot(d.omega * u.scale, dgm, "o", mfc="none", color=line.get_color(), ms=6)
-            ap.plot(d.omega * u.scale, d.phase_margin_deg, "o", mfc="none",
-                    color=line.get_color(), ms=6)
+            ap.plot(
+                d.omega * u.scale, d.phase_margin_deg, "o", mfc="none", color=line.get_color(), ms=6
+            )
     top = max(10.0, min(40.0, float(np.nanmax(np.concatenate(gm_all))) if gm_all else 10.0))
     ag.set_ylim(0.0, top)
     ap.set_ylim(0.0, 90.0)
@@ -509,7 +556,9 @@ def plot_disk_margins(
     ag.set_ylabel("disk gain margin (dB)")
     ap.set_ylabel("disk phase margin (deg)")
     ap.set_xlabel(u.label)
-    ag.set_title(f"{analysis.name}: disk margins at the plant {at.value} (skew {pa.multiloop_disk.skew:g})")
+    ag.set_title(
+        f"{analysis.name}: disk margins at the plant {at.value} (skew {pa.multiloop_disk.skew:g})"
+    )
     ag.legend(fontsize=6.5, loc="upper right")
     for x in (ag, ap):
         x.grid(True, which="both", lw=0.3)

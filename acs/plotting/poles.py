@@ -29,7 +29,13 @@ def _s_axes(a, s: np.ndarray) -> None:  # noqa: ANN001
     a.axhline(0.0, color="0.5", lw=0.5)
     fin = s[np.isfinite(s)]
     span = float(np.max(np.abs(fin))) if fin.size else 1.0
-    lin = max(1e-3, 10 ** np.floor(np.log10(max(np.min(np.abs(fin[fin != 0])) if np.any(fin != 0) else 1e-2, 1e-4))))
+    lin = max(
+        1e-3,
+        10
+        ** np.floor(
+            np.log10(max(np.min(np.abs(fin[fin != 0])) if np.any(fin != 0) else 1e-2, 1e-4))
+        ),
+    )
     a.set_xscale("symlog", linthresh=lin)
     a.set_yscale("symlog", linthresh=lin)
     a.set_xlim(-1.5 * span, 1.5 * span)
@@ -51,8 +57,15 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
     flex = np.array([bool(m) for m in pm.mode]) & ok
     al = np.array(pm.aliased) & ok
     a.plot(s[st & ~flex].real, s[st & ~flex].imag, "x", color="C0", ms=6, label="stable pole")
-    a.plot(s[st & flex].real, s[st & flex].imag, "o", mfc="none", color="C2", ms=6,
-           label="flexible-mode pole")
+    a.plot(
+        s[st & flex].real,
+        s[st & flex].imag,
+        "o",
+        mfc="none",
+        color="C2",
+        ms=6,
+        label="flexible-mode pole",
+    )
     if al.any():
         a.plot(s[al].real, s[al].imag, "D", mfc="none", color="C1", ms=8, label="aliased mode")
     if bad.any():
@@ -64,11 +77,25 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
     up = ok & (s.imag >= 0)
     f = wn * HZ
     b.semilogx(f[up & st & ~flex], zeta[up & st & ~flex], "x", color="C0", ms=6, label="stable")
-    b.semilogx(f[up & st & flex], zeta[up & st & flex], "o", mfc="none", color="C2", ms=6,
-               label="flexible mode")
+    b.semilogx(
+        f[up & st & flex],
+        zeta[up & st & flex],
+        "o",
+        mfc="none",
+        color="C2",
+        ms=6,
+        label="flexible mode",
+    )
     if (al & up).any():
-        b.semilogx(f[al & up], zeta[al & up], "D", mfc="none", color="C1", ms=8,
-                   label="aliased (above Nyquist)")
+        b.semilogx(
+            f[al & up],
+            zeta[al & up],
+            "D",
+            mfc="none",
+            color="C1",
+            ms=8,
+            label="aliased (above Nyquist)",
+        )
     if (bad & up).any():
         b.semilogx(f[bad & up], zeta[bad & up], "x", color="red", ms=8, mew=2, label="unstable")
     b.axhline(0.0, color="red", lw=0.8, ls="--")
@@ -90,8 +117,16 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
         if not (up[i] and pm.mode[i]) or len(labels) >= max_labels:
             continue
         tag = pm.mode[i] + (" (aliased)" if pm.aliased[i] else "")
-        labels.append(b.annotate(tag, (f[i], zeta[i]), fontsize=6, color="0.3",
-                                 xytext=(4, 3), textcoords="offset points"))
+        labels.append(
+            b.annotate(
+                tag,
+                (f[i], zeta[i]),
+                fontsize=6,
+                color="0.3",
+                xytext=(4, 3),
+                textcoords="offset points",
+            )
+        )
     declutter(fig, labels)
     return fig
 
@@ -117,7 +152,11 @@ def plot_root_locus(rl: RootLocus) -> Figure:
     a.set_xlabel("natural frequency (Hz)")
     a.set_ylabel("damping ratio ζ (–)")
     lo, hi = rl.stable_range
-    rng = f"stable for k in [{lo:.3g}, {hi:.3g}] of the grid" if np.isfinite(lo) else "unstable at k = 1"
+    rng = (
+        f"stable for k in [{lo:.3g}, {hi:.3g}] of the grid"
+        if np.isfinite(lo)
+        else "unstable at k = 1"
+    )
     a.set_title(f"{rl.name}: root locus versus a gain k on the controller; {rng}", fontsize=9)
     a.grid(True, which="both", lw=0.3)
     a.legend(fontsize=6.5, loc="lower left")

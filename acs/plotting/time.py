@@ -107,8 +107,15 @@ def plot_margin_sweep(
             a.plot(x[bad], np.zeros(bad.sum()), "rx", label="unstable")
         w = sweep.worst_case(q)
         if np.isfinite(w.value):
-            a.plot(w.at[0] * scale, w.value, "o", mfc="none", color="k", ms=8,
-                   label=f"worst {w.value:.4g} at {w.at[0] * scale:.4g}")
+            a.plot(
+                w.at[0] * scale,
+                w.value,
+                "o",
+                mfc="none",
+                color="k",
+                ms=8,
+                label=f"worst {w.value:.4g} at {w.at[0] * scale:.4g}",
+            )
         if q in reqs:
             a.axhline(reqs[q], color="tab:red", lw=1.0, ls="--", label=f"requirement ≥ {reqs[q]:g}")
         fin = y[np.isfinite(y)]
@@ -139,7 +146,9 @@ def plot_unit_step(
         raise AcsInputError("plot_unit_step needs at least one response")
     names = list(responses[-1].names)
     colours = {n: f"C{i % 10}" for i, n in enumerate(names)}
-    a.axhspan(1 - settle, 1 + settle, color="0.5", alpha=0.15, lw=0, label=f"±{100 * settle:g} % band")
+    a.axhspan(
+        1 - settle, 1 + settle, color="0.5", alpha=0.15, lw=0, label=f"±{100 * settle:g} % band"
+    )
     for k, r in enumerate(responses):
         last = k == len(responses) - 1
         for n in names:
@@ -149,11 +158,19 @@ def plot_unit_step(
             label = f"{n} ({r.label})"
             if last:
                 si = step_info(r.t, y, settle=settle)
-                label += (f": rise {_s(si.rise_time)}, settling {_s(si.settling_time)}, "
-                          f"overshoot {si.overshoot_percent:.3g} %")
+                label += (
+                    f": rise {_s(si.rise_time)}, settling {_s(si.settling_time)}, "
+                    f"overshoot {si.overshoot_percent:.3g} %"
+                )
                 _mark_info(a, r.t, y, si, colours[n])
-            a.plot(r.t, y, color=colours[n], lw=1.3 if last else 1.0,
-                   ls="-" if last else "--", label=label)
+            a.plot(
+                r.t,
+                y,
+                color=colours[n],
+                lw=1.3 if last else 1.0,
+                ls="-" if last else "--",
+                label=label,
+            )
     a.axhline(1.0, color="k", lw=0.6)
     a.set_xlabel("time (s)")
     a.set_ylabel("normalised response (–)")
@@ -172,8 +189,14 @@ def _mark_info(a: Axes, t: np.ndarray, y: np.ndarray, si, colour: str) -> None: 
     lo = np.flatnonzero(y >= 0.1)
     if si.rise_time is not None and lo.size:
         t10 = float(np.interp(0.1, y[: lo[0] + 1], t0[: lo[0] + 1])) if lo[0] > 0 else 0.0
-        a.plot([t10, t10 + si.rise_time], [0.5, 0.5], color=colour, lw=3, alpha=0.5,
-               solid_capstyle="butt")
+        a.plot(
+            [t10, t10 + si.rise_time],
+            [0.5, 0.5],
+            color=colour,
+            lw=3,
+            alpha=0.5,
+            solid_capstyle="butt",
+        )
     if si.settling_time is not None:
         a.axvline(si.settling_time, color=colour, lw=0.8, ls=":")
     if si.overshoot_percent > 0:

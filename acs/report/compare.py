@@ -37,12 +37,16 @@ def write_comparison(reviews: Sequence[DesignReview], out_dir: Path) -> Path:
                 p = f"fig/bode_{at.value}.png"
                 plot_bode_overlay([r.analysis for r in stable], at=at).savefig(out_dir / p, dpi=DPI)
                 figs.append((p, f"Open loop at the plant {at.value}, overlaid"))
-    steps = [(r.spec.name, unit_step(r.step.responses[-1], r.step.responses[0].y[0]))
-             for r in reviews if r.step is not None]
+    steps = [
+        (r.spec.name, unit_step(r.step.responses[-1], r.step.responses[0].y[0]))
+        for r in reviews
+        if r.step is not None
+    ]
     if len(steps) >= 2:
         p = "fig/unit_step.png"
         plot_step_overlay(steps, title="unit attitude step (nonlinear, all modes)").savefig(
-            out_dir / p, dpi=DPI)
+            out_dir / p, dpi=DPI
+        )
         figs.append((p, "Unit attitude step, overlaid"))
     e = html.escape
     verdicts = [["verdict", *("PASS" if r.passed else "FAIL" for r in reviews)]]
@@ -54,8 +58,11 @@ def write_comparison(reviews: Sequence[DesignReview], out_dir: Path) -> Path:
         "<p>Flat margins of each design-plant loop, every one larger-is-better.</p>",
         _table(["quantity", *names], verdicts + comparison_rows(reviews)),
         "<h2>Figures</h2>",
-        *(f"<figure><img src='{e(p)}' alt='{e(t)}'><figcaption><b>{e(t)}.</b></figcaption>"
-          "</figure>" for p, t in figs),
+        *(
+            f"<figure><img src='{e(p)}' alt='{e(t)}'><figcaption><b>{e(t)}.</b></figcaption>"
+            "</figure>"
+            for p, t in figs
+        ),
         "</body></html>",
     ]
     path = out_dir / "index.html"

@@ -85,37 +85,64 @@ def _stable_loop_figures(review: DesignReview) -> list[ReportFigure]:
     mm = _limit(review, Quantity.MODULUS_MARGIN, 0.5)
     bands = requirement_bands(review)
     out = [
-        _fig("bode_input", "Open loop at the plant input (Bode)",
-             "Loop-at-a-time l_i at the plant input, other loops closed; the binding gain and "
-             "phase margins drawn as MATLAB's margin does (values in the legend), every 0 dB "
-             "crossing marked, the plant's flexible modes drawn (aliased ones at their folded "
-             "frequency, dash-dotted)"
-             + (", the gain-stabilisation requirement shaded over each mode's dispersion band"
-                if bands else "") + ".",
-             plot_bode(a, at=LoopPoint.INPUT, requirements=bands)),
-        _fig("nichols_input", "Nichols chart at the plant input",
-             f"Exclusion zone from the requirements: gain {gm:g} dB, phase {pm:g} deg, "
-             f"modulus margin {mm:g} (contour |1 + L| = {mm:g}).",
-             plot_nichols(a, gain_margin_db=gm, phase_margin_deg=pm, modulus_margin=mm)),
-        _fig("nyquist_input", "Nyquist diagram at the plant input",
-             "Loop-at-a-time, zoomed on the critical point: positive frequencies solid, their "
-             "mirror dashed, each loop's modulus-margin circle dash-dotted.",
-             plot_nyquist(a)),
-        _fig("sensitivity_input", "Sensitivity and complementary sensitivity",
-             "|S| (solid), |T| (dashed) per channel; sigma_max of the MIMO S and T.",
-             plot_sensitivity(a)),
-        _fig("singular_values_input", "Singular values of the MIMO loop at the plant input",
-             "Singular values of L at the plant input; plant modes dotted.",
-             plot_singular_values(a)),
-        _fig("disk_margins_input", "Disk margins versus frequency",
-             "As MATLAB's diskmarginplot: disk gain and phase margins per frequency, "
-             "loop-at-a-time per channel and multiloop (balanced, skew 0); minima circled.",
-             plot_disk_margins(a)),
+        _fig(
+            "bode_input",
+            "Open loop at the plant input (Bode)",
+            "Loop-at-a-time l_i at the plant input, other loops closed; the binding gain and "
+            "phase margins drawn as MATLAB's margin does (values in the legend), every 0 dB "
+            "crossing marked, the plant's flexible modes drawn (aliased ones at their folded "
+            "frequency, dash-dotted)"
+            + (
+                ", the gain-stabilisation requirement shaded over each mode's dispersion band"
+                if bands
+                else ""
+            )
+            + ".",
+            plot_bode(a, at=LoopPoint.INPUT, requirements=bands),
+        ),
+        _fig(
+            "nichols_input",
+            "Nichols chart at the plant input",
+            f"Exclusion zone from the requirements: gain {gm:g} dB, phase {pm:g} deg, "
+            f"modulus margin {mm:g} (contour |1 + L| = {mm:g}).",
+            plot_nichols(a, gain_margin_db=gm, phase_margin_deg=pm, modulus_margin=mm),
+        ),
+        _fig(
+            "nyquist_input",
+            "Nyquist diagram at the plant input",
+            "Loop-at-a-time, zoomed on the critical point: positive frequencies solid, their "
+            "mirror dashed, each loop's modulus-margin circle dash-dotted.",
+            plot_nyquist(a),
+        ),
+        _fig(
+            "sensitivity_input",
+            "Sensitivity and complementary sensitivity",
+            "|S| (solid), |T| (dashed) per channel; sigma_max of the MIMO S and T.",
+            plot_sensitivity(a),
+        ),
+        _fig(
+            "singular_values_input",
+            "Singular values of the MIMO loop at the plant input",
+            "Singular values of L at the plant input; plant modes dotted.",
+            plot_singular_values(a),
+        ),
+        _fig(
+            "disk_margins_input",
+            "Disk margins versus frequency",
+            "As MATLAB's diskmarginplot: disk gain and phase margins per frequency, "
+            "loop-at-a-time per channel and multiloop (balanced, skew 0); minima circled.",
+            plot_disk_margins(a),
+        ),
     ]
     if a.output is not None:
-        out.append(_fig("bode_output", "Open loop at the plant output (Bode)",
-                        "Loop broken at the sensors, loop-at-a-time.",
-                        plot_bode(a, at=LoopPoint.OUTPUT)))
+        out.append(
+            _fig(
+                "bode_output",
+                "Open loop at the plant output (Bode)",
+                "Loop broken at the sensors, loop-at-a-time.",
+                plot_bode(a, at=LoopPoint.OUTPUT),
+            )
+        )
     return out
 
 
@@ -124,26 +151,39 @@ def _pole_figures(review: DesignReview) -> list[ReportFigure]:
     show the encirclement."""
     loop = review.loop
     out = [
-        _fig("poles", "Closed-loop poles (design plant)",
-             "Continuous-time equivalents of the closed-loop poles; poles of a plant mode "
-             "named, aliased modes (above Nyquist) marked, unstable poles red.",
-             plot_pole_map(pole_map(loop))),
-        _fig("root_locus", "Root locus versus a gain on the controller",
-             "Closed-loop poles with the controller scaled by k from 0.1 to 10 (k = 1 the "
-             "design); the stable range of k is in the title.",
-             plot_root_locus(root_locus(loop, np.geomspace(0.1, 10.0, 41)))),
+        _fig(
+            "poles",
+            "Closed-loop poles (design plant)",
+            "Continuous-time equivalents of the closed-loop poles; poles of a plant mode "
+            "named, aliased modes (above Nyquist) marked, unstable poles red.",
+            plot_pole_map(pole_map(loop)),
+        ),
+        _fig(
+            "root_locus",
+            "Root locus versus a gain on the controller",
+            "Closed-loop poles with the controller scaled by k from 0.1 to 10 (k = 1 the "
+            "design); the stable range of k is in the title.",
+            plot_root_locus(root_locus(loop, np.geomspace(0.1, 10.0, 41))),
+        ),
     ]
     if not review.analysis.stability.stable:
         r = open_loop_response(loop, LoopPoint.INPUT)
         curves = [(c, r.channel_L[:, j]) for j, c in enumerate(r.channels)]
         curves.append(("det(I + L) − 1", r.det_minus_one))
         out.append(
-            _fig("nyquist_unstable", "Nyquist diagram at the plant input (unstable loop)",
-                 "Loop-at-a-time l_i and the generalised Nyquist curve det(I + L) − 1: its "
-                 "encirclements of −1 count the closed loop's unstable poles (with the open "
-                 "loop's).",
-                 nyquist_figure(curves, title=f"{review.spec.name}: Nyquist at the plant input "
-                                "— the loop is unstable", limit=3.0)))
+            _fig(
+                "nyquist_unstable",
+                "Nyquist diagram at the plant input (unstable loop)",
+                "Loop-at-a-time l_i and the generalised Nyquist curve det(I + L) − 1: its "
+                "encirclements of −1 count the closed loop's unstable poles (with the open "
+                "loop's).",
+                nyquist_figure(
+                    curves,
+                    title=f"{review.spec.name}: Nyquist at the plant input — the loop is unstable",
+                    limit=3.0,
+                ),
+            )
+        )
     return out
 
 
@@ -156,41 +196,63 @@ def review_figures(review: DesignReview) -> list[ReportFigure]:
         out += _stable_loop_figures(review)
     out += _pole_figures(review)
     if review.full is not None and review.full.stability.stable:
-        out.append(_fig("bode_full_model",
-                        "Spillover: the controller on the full linear model (all modes)",
-                        "Loop-at-a-time at the plant input with every mode of every appendage "
-                        "kept: the modes the design truncated appear here.",
-                        plot_bode(review.full, at=LoopPoint.INPUT)))
+        out.append(
+            _fig(
+                "bode_full_model",
+                "Spillover: the controller on the full linear model (all modes)",
+                "Loop-at-a-time at the plant input with every mode of every appendage "
+                "kept: the modes the design truncated appear here.",
+                plot_bode(review.full, at=LoopPoint.INPUT),
+            )
+        )
     if review.sweep is not None:
         hinges = ", ".join(review.sweep_hinges)
-        out.append(_fig("margins_vs_hinge", f"Margins versus the hinge angle ({hinges})",
-                        "Controller fixed, plant relinearised at each angle (the array turns "
-                        "once per orbit); the worst case circled, unstable points crossed, "
-                        "loop requirements dashed red.",
-                        plot_margin_sweep(review.sweep, scale=180.0 / np.pi,
-                                          xlabel=f"hinge angle of {hinges} (deg)",
-                                          requirements=sweep_requirements(review),
-                                          title=f"{review.spec.name}: margins at the plant "
-                                          "input versus the hinge angle")))
+        out.append(
+            _fig(
+                "margins_vs_hinge",
+                f"Margins versus the hinge angle ({hinges})",
+                "Controller fixed, plant relinearised at each angle (the array turns "
+                "once per orbit); the worst case circled, unstable points crossed, "
+                "loop requirements dashed red.",
+                plot_margin_sweep(
+                    review.sweep,
+                    scale=180.0 / np.pi,
+                    xlabel=f"hinge angle of {hinges} (deg)",
+                    requirements=sweep_requirements(review),
+                    title=f"{review.spec.name}: margins at the plant input versus the hinge angle",
+                ),
+            )
+        )
     if review.step is not None:
         e0 = review.step.responses[0].y[0]  # the linear response starts at the step's error
         units = [unit_step(r, e0) for r in review.step.responses]
-        out.append(_fig("step_linear_nonlinear", "Unit step: linear (design plant) and "
-                        "nonlinear (all modes)",
-                        "Attitude after a small reference step, normalised per axis (0 before, "
-                        "1 at the target), ideal torque and perfect sensors, the design's rate "
-                        "and delay; stepinfo (10-90 % rise, 2 % settling, overshoot) of the "
-                        "nonlinear response in the legend.",
-                        plot_unit_step(units, title=f"{review.spec.name}: unit attitude step "
-                                       "(linear dashed, nonlinear solid)")))
+        out.append(
+            _fig(
+                "step_linear_nonlinear",
+                "Unit step: linear (design plant) and nonlinear (all modes)",
+                "Attitude after a small reference step, normalised per axis (0 before, "
+                "1 at the target), ideal torque and perfect sensors, the design's rate "
+                "and delay; stepinfo (10-90 % rise, 2 % settling, overshoot) of the "
+                "nonlinear response in the legend.",
+                plot_unit_step(
+                    units,
+                    title=f"{review.spec.name}: unit attitude step "
+                    "(linear dashed, nonlinear solid)",
+                ),
+            )
+        )
     for f in review.flights:
         if f.result is not None:
-            out.append(_fig(f"flight_{f.scenario}",
-                            f"Scenario {f.scenario} on the full nonlinear model",
-                            "Attitude and rate error, the largest modal coordinates, torque "
-                            "(applied solid, commanded dashed), wheel momentum; saturation "
-                            "shaded; a manoeuvre's stepinfo in the title.",
-                            plot_flight(f.result)))
+            out.append(
+                _fig(
+                    f"flight_{f.scenario}",
+                    f"Scenario {f.scenario} on the full nonlinear model",
+                    "Attitude and rate error, the largest modal coordinates, torque "
+                    "(applied solid, commanded dashed), wheel momentum; saturation "
+                    "shaded; a manoeuvre's stepinfo in the title.",
+                    plot_flight(f.result),
+                )
+            )
     return out
 
 

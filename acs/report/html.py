@@ -240,8 +240,9 @@ def html_table(t: Table) -> str:
 
 def _crossings(review: DesignReview) -> Table:
     a = review.analysis
+    head = ["loop", "Hz", "PM deg / GM", "delay s", "kind"]
     if a.input is None:
-        return ""
+        return Table(title="Every crossing at the plant input", head=head, rows=[])
     rows = []
     for c in a.input.channels:
         for g in c.classical.gain_crossings:
@@ -258,8 +259,11 @@ def _crossings(review: DesignReview) -> Table:
             rows.append(
                 [c.channel, fmt(p.omega * HZ), f"GM {fmt(p.margin_db)} dB", "", "phase crossing"]
             )
-    return Table(title="Every crossing at the plant input",
-                 head=["loop", "Hz", "PM deg / GM", "delay s", "kind"], rows=rows)
+    return Table(
+        title="Every crossing at the plant input",
+        head=["loop", "Hz", "PM deg / GM", "delay s", "kind"],
+        rows=rows,
+    )
 
 
 def _alias(mode: PlantMode) -> str:
@@ -538,19 +542,30 @@ def report_tables(review: DesignReview) -> list[Table]:
     verdict colours), in page order: what the PDF carries too."""
     out: list[Table] = []
     if review.analysis.stability.stable:
-        out.append(Table(title="Margins on the design plant", head=MARGIN_HEAD,
-                         rows=margin_rows(review), note=MARGIN_NOTE, left=2))
+        out.append(
+            Table(
+                title="Margins on the design plant",
+                head=MARGIN_HEAD,
+                rows=margin_rows(review),
+                note=MARGIN_NOTE,
+                left=2,
+            )
+        )
         out += [_sensitivity(review), _poles(review), _crossings(review)]
         out += _flexible(review)
     if review.full is not None and review.full.summary():
         out.append(_full_model(review))
     if review.sweep is not None:
-        out.append(_sweep_table(review, review.sweep, _angle,
-                                "Margins versus the hinge angle: worst cases"))
+        out.append(
+            _sweep_table(
+                review, review.sweep, _angle, "Margins versus the hinge angle: worst cases"
+            )
+        )
     if review.dispersion is not None:
         out.append(_dispersion(review))
-        out.append(_sweep_table(review, review.dispersion, _scales,
-                                "Modal dispersion sweep: worst cases"))
+        out.append(
+            _sweep_table(review, review.dispersion, _scales, "Modal dispersion sweep: worst cases")
+        )
     if review.flights:
         out.append(_flights(review))
     return out

@@ -32,7 +32,9 @@ def _wrap(v: str, ncol: int) -> str:
 
 def _pages(t: Table, lines: Sequence[str] = ()) -> list[Figure]:
     """``t`` over as many A4 pages as it needs (title and note on each, "continued")."""
-    rows = [[_wrap(c, len(t.head)) for c in r] for r in t.rows] or [["(none)"] + [""] * (len(t.head) - 1)]
+    rows = [[_wrap(c, len(t.head)) for c in r] for r in t.rows] or [
+        ["(none)"] + [""] * (len(t.head) - 1)
+    ]
     chunks: list[list[list[str]]] = [[]]
     used = 0
     for r in rows:  # at most LINES_PER_PAGE text lines of cells per page
@@ -66,7 +68,7 @@ def _pages(t: Table, lines: Sequence[str] = ()) -> list[Figure]:
             cell.set_height(0.035 * n * (0.92 / max(y - 0.05, 0.3)))
             if i == 0:
                 cell.set_facecolor("#f2f2f2")
-                cell.get_text().set_weight("bold")
+                cell.get_text().set_fontweight("bold")
             elif txt in ("PASS", "FAIL"):
                 cell.set_facecolor("#e4f4e4" if txt == "PASS" else "#fbe4e6")
         figs.append(fig)

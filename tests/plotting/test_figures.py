@@ -92,7 +92,8 @@ def test_bode_marks_margins_as_matlab_and_shades_requirements(flex):
     segs = [s for c in ap.collections for s in c.get_segments()]
     wc = ch.classical.phase_margin_omega * HZ
     assert any(
-        np.allclose(s[:, 0], wc) and np.isclose(abs(s[1, 1] - s[0, 1]), abs(ch.classical.phase_margin_deg))
+        np.allclose(s[:, 0], wc)
+        and np.isclose(abs(s[1, 1] - s[0, 1]), abs(ch.classical.phase_margin_deg))
         for s in segs
     )
     check_readable(fig)
@@ -196,7 +197,9 @@ def test_unstable_loop_nyquist_from_its_open_loop_response():
 
 
 def test_margin_sweep_absolute_axes_requirement_lines():
-    sw = margin_sweep(lambda kp: rigid_pd(kp=kp * (1 + 1e-7)), [1.0, 1.0 + 1e-9, 1.0 + 2e-9], parameters=("kp",))
+    sw = margin_sweep(
+        lambda kp: rigid_pd(kp=kp * (1 + 1e-7)), [1.0, 1.0 + 1e-9, 1.0 + 2e-9], parameters=("kp",)
+    )
     q = "input.phase_margin_deg"
     fig = plot_margin_sweep(sw, quantities=(q,), requirements={q: 30.0}, xlabel="kp (N m/rad)")
     check_readable(fig)

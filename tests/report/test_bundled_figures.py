@@ -24,9 +24,13 @@ SETTINGS = ReviewSettings(
     full_model=False, hinge_sweep_deg=(-90.0, 0.0, 90.0), dispersion_sweep=(), step_deg=0.1
 )
 HZ = 1 / (2 * 3.141592653589793)
-FREQ = {"bode_input": LoopPoint.INPUT, "bode_output": LoopPoint.OUTPUT,
-        "sensitivity_input": LoopPoint.INPUT, "singular_values_input": LoopPoint.INPUT,
-        "disk_margins_input": LoopPoint.INPUT}
+FREQ = {
+    "bode_input": LoopPoint.INPUT,
+    "bode_output": LoopPoint.OUTPUT,
+    "sensitivity_input": LoopPoint.INPUT,
+    "singular_values_input": LoopPoint.INPUT,
+    "disk_margins_input": LoopPoint.INPUT,
+}
 
 
 @pytest.mark.parametrize("path", DESIGNS, ids=[p.stem for p in DESIGNS])
@@ -35,8 +39,15 @@ def test_every_figure_of_a_bundled_design(path: Path) -> None:
     a = review.analysis
     figs = review_figures(review)
     kinds = {f.name for f in figs}
-    assert {"bode_input", "nichols_input", "nyquist_input", "disk_margins_input", "poles",
-            "root_locus", "step_linear_nonlinear"} <= kinds
+    assert {
+        "bode_input",
+        "nichols_input",
+        "nyquist_input",
+        "disk_margins_input",
+        "poles",
+        "root_locus",
+        "step_linear_nonlinear",
+    } <= kinds
     for f in figs:
         check_readable(f.figure)
         if f.name in FREQ:

@@ -42,7 +42,9 @@ def test_bode_and_step_overlays_are_readable() -> None:
 
 def test_comparison_rows_have_every_key_of_every_design() -> None:
     r1 = SimpleNamespace(margins=lambda: {"input.T_x.phase_margin_deg": 50.0})
-    r2 = SimpleNamespace(margins=lambda: {"input.T_x.phase_margin_deg": 40.0, "io.mimo.disk_margin": 0.5})
+    r2 = SimpleNamespace(
+        margins=lambda: {"input.T_x.phase_margin_deg": 40.0, "io.mimo.disk_margin": 0.5}
+    )
     rows = comparison_rows([r1, r2])  # type: ignore[list-item]
     assert rows == [["input.T_x.phase_margin_deg", "50", "40"], ["io.mimo.disk_margin", "–", "0.5"]]
 

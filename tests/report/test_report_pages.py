@@ -53,7 +53,6 @@ def wild(tmp_path_factory):  # noqa: ANN001, ANN201
 def _pdf_texts(monkeypatch, review, figs) -> list[str]:  # noqa: ANN001
     """Every text drawn on the PDF's pages (the pages' Figure objects, recorded)."""
     from matplotlib.backends.backend_pdf import PdfPages
-
     from matplotlib.table import Table
     from matplotlib.text import Text
 
@@ -101,14 +100,20 @@ def test_pdf_has_every_table_title(small, monkeypatch) -> None:  # noqa: ANN001
             assert t.note.split(":")[0][:40] in html.replace("&#x27;", "'")
 
 
-@pytest.mark.skipif(PDFTOTEXT is None, reason="poppler-utils not installed (apt install poppler-utils)")
+@pytest.mark.skipif(
+    PDFTOTEXT is None, reason="poppler-utils not installed (apt install poppler-utils)"
+)
 def test_pdf_pages_render_with_every_table_title(small, tmp_path) -> None:  # noqa: ANN001
     review, files = small
     pdftoppm = shutil.which("pdftoppm")
     assert pdftoppm, "poppler-utils has pdftotext but no pdftoppm"
-    subprocess.run([pdftoppm, "-r", "50", "-png", str(files.pdf), str(tmp_path / "p")], check=True, timeout=120)
+    subprocess.run(
+        [pdftoppm, "-r", "50", "-png", str(files.pdf), str(tmp_path / "p")], check=True, timeout=120
+    )
     assert len(list(tmp_path.glob("p*.png"))) >= 10
-    text = subprocess.run([PDFTOTEXT, str(files.pdf), "-"], capture_output=True, text=True, check=True).stdout
+    text = subprocess.run(
+        [PDFTOTEXT, str(files.pdf), "-"], capture_output=True, text=True, check=True
+    ).stdout
     text = " ".join(text.split())
     for t in report_tables(review):
         assert " ".join(t.title.split()) in text, t.title
@@ -149,15 +154,29 @@ def test_report_screenshots_in_headless_chromium(which, request, tmp_path) -> No
     _, files = request.getfixturevalue(which)
     probe = files.html.parent / "probe.html"
     probe.write_text(files.html.read_text().replace("</body>", CHECK_JS))
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-             f"--user-data-dir={tmp_path / 'profile'}", "--allow-file-access-from-files"]
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--no-first-run",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--allow-file-access-from-files",
+    ]
     shot = tmp_path / "shot.png"
-    subprocess.run([CHROMIUM, *flags, "--window-size=1200,2400", f"--screenshot={shot}",
-                    probe.as_uri()], capture_output=True, timeout=120, check=False)
+    subprocess.run(
+        [CHROMIUM, *flags, "--window-size=1200,2400", f"--screenshot={shot}", probe.as_uri()],
+        capture_output=True,
+        timeout=120,
+        check=False,
+    )
     assert shot.is_file() and shot.stat().st_size > 50_000
-    dom = subprocess.run([CHROMIUM, *flags, "--virtual-time-budget=10000", "--dump-dom",
-                          probe.as_uri()], capture_output=True, text=True, timeout=120,
-                         check=False).stdout
+    dom = subprocess.run(
+        [CHROMIUM, *flags, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    ).stdout
     m = re.search(r'data-images="(\d+)/(\d+)/(\d+)"', dom)
     assert m, dom[:500]
     loaded, total, empty = map(int, m.groups())
