@@ -108,7 +108,7 @@ def test_small_run_then_failing_run_then_one_sample(tmp_path, capsys):
     assert len(table) == 4 and table[0].startswith("sample,delay_s,rigid-gm,rigid-gm.passed")
     s = json.loads((out / "summary.json").read_text())
     assert s["samples"] == 3 and s["requirements"][0]["failures"] == 0
-    # the claim rule in the summary: 99.73 % at 95 % needs 1108 samples (closed form)
+    # the claim rule in the summary: 99.73 % at 95 % needs ceil(1108.03) = 1109 samples
     assert s["claim"]["samples_needed_zero_failures"] == math.ceil(
         math.log(0.05) / math.log(0.9973)
     )

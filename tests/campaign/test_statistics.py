@@ -49,8 +49,8 @@ def test_zero_failure_sample_size_closed_form(p, c):
 
 
 def test_ecss_three_sigma_at_95_percent():
-    # 99.73 % at 95 %: ln(0.05)/ln(0.9973) = 1108.0 -> 1108 (hand: 2.9957/0.0027037)
-    assert samples_needed(0.9973, 0.95) == math.ceil(math.log(0.05) / math.log(0.9973))
+    # 99.73 % at 95 %: ln(0.05)/ln(0.9973) = 1108.03 -> 1109 (0.9973^1108 = 0.050004 > 0.05)
+    assert samples_needed(0.9973, 0.95) == 1109
 
 
 @pytest.mark.parametrize("failures", [1, 2, 5])

@@ -52,7 +52,7 @@ def test_summary_counts_failures_and_errors():
     # the worst samples: the erroring one (no value: worst possible), then the smallest
     # margins (the last indices; 199 is the minimum)
     assert q["worst_samples"][:3] == [10, 199, 198]
-    assert s["claim"]["samples_needed_zero_failures"] == 1108
+    assert s["claim"]["samples_needed_zero_failures"] == 1109  # ceil(1108.03)
 
 
 def _doc(**over):
