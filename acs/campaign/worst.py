@@ -5,7 +5,8 @@ The quantity ``f(x)`` (a margin: smaller is worse; a "max" requirement is search
 (derivative-free Powell, :func:`scipy.optimize.minimize`, in coordinates scaled to the unit
 box) starts from the worst corner and from each given start (the worst Monte Carlo
 samples). A point whose evaluation raises or has no value (an unstable loop) is the worst
-possible, ``-inf``. The worst point found is returned with its value, so it can be
+possible, ``-inf``. (:func:`sensitivity_corner` guesses a further start from the samples'
+rank correlations.) The worst point found is returned with its value, so it can be
 re-evaluated on its own (``acs campaign --sample`` of a campaign whose box is that point,
 or :meth:`acs.campaign.evaluate.Evaluator.results`).
 """
@@ -100,10 +101,25 @@ def worst_case(
     return WorstPoint(x=best[1], value=best[0], origin=best[2], evaluations=n_eval)
 
 
+def sensitivity_corner(
+    x: np.ndarray, bounds: np.ndarray, rho: Sequence[float], *, threshold: float = 0.2
+) -> np.ndarray:
+    """A start guessed from the rank correlations ``rho`` of the quantity (to be minimised)
+    with each parameter: a parameter with ``|rho| >= threshold`` moves to the bound that
+    lowers the quantity (``rho > 0``: its low bound), the others keep their value in ``x``
+    (the worst sample). One evaluation that finds the worst corner of a monotone quantity."""
+    b = np.asarray(bounds, float)
+    out = np.asarray(x, float).copy()
+    for j, r in enumerate(rho):
+        if math.isfinite(r) and abs(r) >= threshold:
+            out[j] = b[j, 0] if r > 0 else b[j, 1]
+    return out
+
+
 def box_corners(bounds: np.ndarray) -> list[np.ndarray]:
     """The ``2^d`` corners of ``bounds``, the first parameter varying slowest."""
     b = np.asarray(bounds, float)
     return [np.array(c) for c in itertools.product(*[(lo, hi) for lo, hi in b])]
 
 
-__all__ = ["WorstPoint", "box_corners", "worst_case"]
+__all__ = ["WorstPoint", "box_corners", "sensitivity_corner", "worst_case"]

@@ -215,7 +215,8 @@ def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  
     import numpy as np
 
     from acs.campaign.engine import run_samples
-    from acs.campaign.worst import box_corners, worst_case
+    from acs.campaign.statistics import spearman
+    from acs.campaign.worst import box_corners, sensitivity_corner, worst_case
     from acs.io.campaign_results import write_json
 
     wc = c.worst_case
@@ -246,6 +247,10 @@ def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  
         ok = [r for r in rows if r["status"] == "ok"]
         ok.sort(key=lambda r: signed(r["values"].get(rid), sign))
         starts = [np.array([r["parameters"][n] for n in c.names]) for r in ok[: wc.starts]]
+        if starts:  # and the corner the rank correlations point at, from the worst sample
+            y = [signed(r["values"].get(rid), sign) for r in ok]
+            rho = [spearman([r["parameters"][n] for r in ok], y) for n in c.names]
+            starts.append(sensitivity_corner(starts[0], bounds, rho))
         cv = [signed(corner_rows[k]["values"].get(rid), sign) for k in range(len(corners))]
         w = worst_case(
             f, bounds, starts=starts, corners=bool(corners), corner_values=cv or None,

@@ -58,3 +58,20 @@ def test_box_corners_order():
     assert [tuple(c) for c in box_corners(np.array([[0, 1], [2, 3]]))] == [
         (0, 2), (0, 3), (1, 2), (1, 3)
     ]  # fmt: skip
+
+
+def test_sensitivity_corner():
+    from acs.campaign.worst import sensitivity_corner
+
+    b = np.array([[0.0, 1.0], [10.0, 20.0], [-1.0, 1.0]])
+    # q rises with p0 (to its low bound), falls with p1 (to its high bound), p2 weak (kept)
+    x = sensitivity_corner(np.array([0.5, 15.0, 0.3]), b, [0.9, -0.5, 0.05])
+    assert np.array_equal(x, [0.0, 20.0, 0.3])
+    # on the closed-form PD loop the correlations of a few samples point at the worst corner
+    rng = np.random.default_rng(0)
+    X = BOX[:, 0] + (BOX[:, 1] - BOX[:, 0]) * rng.uniform(size=(30, 2))
+    y = [phase_margin(*x) for x in X]
+    from acs.campaign.statistics import spearman
+
+    rho = [spearman(X[:, j], y) for j in range(2)]
+    assert np.array_equal(sensitivity_corner(X[0], BOX, rho), BOX[:, 1])
