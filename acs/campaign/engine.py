@@ -24,6 +24,8 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+from acs.errors import AcsInputError
+
 #: One result row (JSON-ready): ``sample``, ``parameters``, ``values``, ``status``,
 #: ``error``, ``wall_s``.
 Row = dict[str, Any]
@@ -88,7 +90,10 @@ def run_samples(
         )
         client = Client(cluster)
     else:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=30)
+        except (OSError, ValueError, TypeError) as exc:
+            raise AcsInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
     try:
         futures = [
             client.submit(task, k, v, key=f"acs-sample-{k}-{id(task)}", pure=False) for k, v in todo
