@@ -38,8 +38,8 @@ def c_library(export: ControllerExport) -> dict[str, str]:
     realisation); the MPC has none in this version."""
     if export.flown != "state_space":
         raise AcsInputError(
-            f"design {export.name!r}: C code generation of the {export.family} family is not "
-            f"available in this version (use --format json, mat or h for its data)"
+            f"design {export.name!r}: the {export.family} family's C code is generated from the "
+            f"design itself (acs.export.mpc_code.mpc_c_sources), not from its exported data"
         )
     ss = export.state_space
     return linear_c_library(

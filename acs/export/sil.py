@@ -1,11 +1,12 @@
 """Software in the loop: compile the generated C controller and fly it through ``ctypes``.
 
 :func:`c_controller` takes the controller ``acs verify`` would fly (a
-:class:`~acs.verify.controller.LinearController`), generates its C library
-(:mod:`acs.export.ccode`), compiles it with the system C compiler into a shared library and
-returns a :class:`CController`: the same signal binding as the Python controller, but every
-``step`` is one call of the C ``<p>_step`` (so the simulator never fuses it: the per-sample
-loop of :mod:`acs.verify.simulator` runs).
+:class:`~acs.verify.controller.LinearController`, or an MPC: :func:`c_mpc_controller` with
+:mod:`acs.export.mpc_code`), generates its C library (:mod:`acs.export.ccode`), compiles
+it with the system C compiler into a shared library and returns a :class:`CController`:
+the same signal binding as the Python controller, but every ``step`` is one call of the C
+``<p>_step`` (so the simulator never fuses it: the per-sample loop of
+:mod:`acs.verify.simulator` runs).
 
 Compiler: ``$CC`` if set, else ``cc``, else ``gcc``; flags :data:`CFLAGS` (ISO C99, every
 warning an error, ``-ffp-contract=off``: no fused multiply-add, so the arithmetic is the

@@ -11,7 +11,8 @@ sequence (``--steps`` samples of white noise, the controller's own input order):
   (what the flight computer pays, on this machine, ``-O2``).
 
 Medians of ``--repeat`` runs (the machine is shared); the ratios are Python / C in the same
-run. The MPC has no generated C in this version: only its Python step is timed. Run with
+run. The MPC's C (OSQP embedded code, fixed rho, iteration cap) is timed through ctypes
+only (its solve dominates). Run with
 ``python tests/benchmarks/bench_export.py``; not collected by pytest.
 """
 
@@ -28,6 +29,7 @@ import numpy as np
 
 from acs.design.design import design
 from acs.export.ccode import linear_c_library
+from acs.export.mpc_code import mpc_inputs
 from acs.export.sil import CFLAGS, c_controller, find_compiler
 from acs.io.design_file import load_design
 from acs.io.export_file import c_array
@@ -106,7 +108,8 @@ def main() -> None:
         spec = load_design(path)
         cd = design(spec, load_model(spec.model_path))
         ctrl = cd.new_controller()
-        names = tuple(cd.compensator.input_labels)
+        mpc = not isinstance(ctrl, LinearController)
+        names = mpc_inputs(cd.details) if mpc else tuple(cd.compensator.input_labels)
         Y = 1e-4 * rng.standard_normal((args.steps, len(names)))
         ms = [_measure(names, y) for y in Y]
         n_states = cd.compensator.nstates
@@ -117,7 +120,7 @@ def main() -> None:
                 c.step(m, 0.0)
 
         t_py = _median_time(run_py, args.repeat) / args.steps
-        if not isinstance(ctrl, LinearController) or find_compiler() is None:
+        if find_compiler() is None:
             print(f"{spec.name:<20} {cd.family.value:<9} {n_states:>6} {t_py * 1e6:>10.2f} "
                   f"{'-':>12} {'-':>12} {'-':>10} {'-':>10}")  # fmt: skip
             continue
@@ -129,6 +132,10 @@ def main() -> None:
                 c.step_vector(y)
 
         t_c = _median_time(run_c, args.repeat) / args.steps
+        if mpc:  # the solve dominates: the ctypes figure is the native one to ~1 us
+            print(f"{spec.name:<20} {cd.family.value:<9} {n_states:>6} {t_py * 1e6:>10.2f} "
+                  f"{t_c * 1e6:>12.2f} {'-':>12} {t_py / t_c:>10.1f} {'-':>10}")  # fmt: skip
+            continue
         with tempfile.TemporaryDirectory() as tmp:
             t_n = _native(ctrl, Y, 50 * args.repeat, Path(tmp))
         print(f"{spec.name:<20} {cd.family.value:<9} {n_states:>6} {t_py * 1e6:>10.2f} "

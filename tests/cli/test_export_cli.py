@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
 from pathlib import Path
 
 import pytest
 
 from acs.cli.main import main
-from acs.export.sil import find_compiler
+from acs.export.sil import CFLAGS, find_compiler
 from acs.io.export_file import schema
 from acs.io.json_schema import validate
 from tests.export.test_sil import _flat
@@ -56,11 +57,19 @@ def test_export_writes_every_format(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main([*args[:4], "--force"]) == 0
 
 
-def test_export_mpc_c_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+@needs_cc
+def test_export_mpc_c_writes_law_and_osqp(tmp_path: Path) -> None:
     code = main(["export", str(ROOT / "designs/seed_mpc.toml"), "--format", "c", "--out",
                  str(tmp_path)])  # fmt: skip
-    assert code == 2
-    assert "C code generation of the mpc family is not available" in capsys.readouterr().err
+    assert code == 0
+    assert {"seed_mpc.c", "seed_mpc.h", "osqp"} <= {p.name for p in tmp_path.iterdir()}
+    assert (tmp_path / "osqp" / "seed_mpc_workspace.c").is_file()
+    # the law itself is strict C99 (OSQP's headers included)
+    inc = [f"-I{tmp_path / 'osqp'}", f"-I{tmp_path / 'osqp/inc/public'}"]
+    subprocess.run([find_compiler(), *CFLAGS, *inc, "-c", str(tmp_path / "seed_mpc.c"), "-o",
+                    str(tmp_path / "m.o")], check=True)  # fmt: skip
+    assert main(["export", str(ROOT / "designs/seed_mpc.toml"), "--format", "c", "--out",
+                 str(tmp_path)]) == 2  # fmt: skip
 
 
 def _verify(tmp_path: Path, target: str, scn: Path, controller: str, capsys) -> dict:  # noqa: ANN001
