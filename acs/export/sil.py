@@ -84,7 +84,10 @@ class CController(LinearController):
     a ``ctypes`` array of ``max(n, 1)`` doubles (the layout of ``<p>_state``).
     """
 
+    _n: int
+
     def __init__(self, linear: LinearController, library: Path, *, symbol: str) -> None:
+        self._n = 0
         super().__init__(linear.ss, name=f"{linear.name}_c", discretisation=linear.discretisation)
         self.library = Path(library)
         self._lib = ctypes.CDLL(str(library))
@@ -95,8 +98,8 @@ class CController(LinearController):
         self._c_init.restype = None
         self._c_step.argtypes = [ctypes.c_void_p, dp, dp]
         self._c_step.restype = None
-        self._cstate = (ctypes.c_double * max(self.ss.nstates, 1))()
-        self._u = np.zeros(len(self.output_names))
+        self._n = int(linear.ss.nstates) if linear.ss is not None else 0
+        self._cstate = (ctypes.c_double * max(self._n, 1))()
         self.reset()
 
     def reset(self) -> None:
@@ -113,7 +116,7 @@ class CController(LinearController):
 
     @property
     def state(self) -> np.ndarray:
-        return np.array(self._cstate[: self.ss.nstates], dtype=float)
+        return np.array(self._cstate[: self._n], dtype=float)
 
     def step(self, measurement: Measurement, t: float) -> Command:
         if self._in_key is not measurement.names:
@@ -152,6 +155,7 @@ def c_controller(
             f"{getattr(controller, 'name', controller)!r} ({type(controller).__name__})"
         )
     ss = controller.ss
+    assert ss is not None  # a LinearController always has its StateSpace
     name = c_identifier(controller.name).lower()
     files = linear_c_library(
         name,

@@ -103,7 +103,7 @@ def mat_bytes(tree: Mapping[str, Any]) -> bytes:
     """The ``.mat`` file (``scipy.io.savemat``) of the tree (module docstring)."""
     import io
 
-    import scipy.io
+    import scipy.io  # type: ignore[import-untyped]
 
     def conv(v: Any) -> Any:
         if isinstance(v, Mapping):
