@@ -98,3 +98,13 @@ def test_verify_controller_c_flies_like_python(
     assert mp.keys() == mc.keys()
     for k in mp:  # 1e-9 relative, the SIL acceptance figure
         assert math.isclose(mc[k], mp[k], rel_tol=1e-9, abs_tol=1e-300), k
+
+
+def test_design_writes_the_export_data(tmp_path: Path) -> None:
+    out = tmp_path / "d"
+    assert main(["design", str(ROOT / "designs/seed_lqg.toml"), "--out", str(out),
+                 "--no-check"]) == 0  # fmt: skip
+    names = {p.name for p in out.iterdir()}
+    assert {"controller.json", "controller.mat", "seed_lqg_constants.h"} <= names
+    doc = json.loads((out / "controller.json").read_text())
+    assert validate(doc, schema()) == [] and doc["family"] == "lqg"
