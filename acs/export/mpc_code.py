@@ -222,7 +222,16 @@ def _source(c: str, d: MpcDesign, qp: CondensedQp) -> str:
         L += ["    for (i = 0; i < 3; ++i) {", "        a = 0.0;",
               "        for (j = 0; j < NW; ++j) a += WA_[i][j] * in[NY + 6 + j];",
               "        s->h[i] = a;", "    }"]  # fmt: skip
-    L += [
+    L += _estimate_and_vectors()
+    L += _bounds(d, qp)
+    L += _solve_and_fallback(c)
+    L += _clip_and_time_update(d)
+    return "\n".join(L)
+
+
+def _estimate_and_vectors() -> list[str]:
+    """Measurement update, ``xi0``, ``u_ff`` and ``q`` (C statements)."""
+    return [
         "    /* measurement update: x+ = x- + M (y - C x-) */",
         "    for (i = 0; i < NY; ++i) {",
         "        a = 0.0;",
@@ -250,7 +259,12 @@ def _source(c: str, d: MpcDesign, qp: CondensedQp) -> str:
         "        q[i] = a + b;",
         "    }",
         "    for (i = NH * 3; i < NZ; ++i) q[i] = qs_[i - NH * 3];",
-        *_bounds(d, qp),
+    ]
+
+
+def _solve_and_fallback(c: str) -> list[str]:
+    """QP update, shifted warm start, solve, fallback (C statements)."""
+    return [
         f"    osqp_update_data_vec(&{c}_solver, q, lo, hi);",
         "    if (s->have_plan) {",
         "        shift(s->plan);",
@@ -279,6 +293,12 @@ def _source(c: str, d: MpcDesign, qp: CondensedQp) -> str:
         "            du[i] = -a - b;",
         "        }",
         "    }",
+    ]
+
+
+def _clip_and_time_update(d: MpcDesign) -> list[str]:
+    """Clip, estimator time update, wheel momentum (C statements)."""
+    return [
         "    for (i = 0; i < 3; ++i) {",
         "        e = uff[i] + du[i];",
         "        u[i] = e < -T_[i] ? -T_[i] : (e > T_[i] ? T_[i] : e);",
@@ -303,4 +323,3 @@ def _source(c: str, d: MpcDesign, qp: CondensedQp) -> str:
         "}",
         "",
     ]
-    return "\n".join(L)
