@@ -46,6 +46,7 @@ class QpUpdate:
         self._q[n_var - n_s :] = qp.q_slack
         if isinstance(qp, CondensedQp):
             self._Fx = np.ascontiguousarray(qp.Fx)
+            self._Fa = qp.Fa
             self._qx = self._q[: n_var - n_s]  # a view: Fx xi0 + Fa alpha is written here
             self._fa = np.zeros(self._qx.shape)
         self._alpha: bytes | None = None
@@ -73,7 +74,7 @@ class QpUpdate:
             a = alpha.tobytes()
             if a != self._alpha:
                 self._alpha = a
-                self._fa = self.qp.Fa @ alpha
+                self._fa = self._Fa @ alpha
             np.matmul(self._Fx, xi0, out=self._qx)
             self._qx += self._fa
             out["q"] = self._q

@@ -156,11 +156,11 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         )
     sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
     for seg in run.segments:
-        for t in (seg.t_start, seg.t_end):
-            k = t / run.output_step
-            if abs(k - round(k)) > 1e-9 and t < run.duration:
+        for tb in (seg.t_start, seg.t_end):
+            kb = tb / run.output_step
+            if abs(kb - round(kb)) > 1e-9 and tb < run.duration:
                 raise AcsInputError(
-                    f"input segment boundary {t} s is not on the output grid "
+                    f"input segment boundary {tb} s is not on the output grid "
                     f"(step {run.output_step} s)"
                 )
     dyn = plant_dynamics(plant)
@@ -179,11 +179,13 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         if integ.x_lin is None or _moved(X[k], integ.x_lin, angle_idx, rate_idx, run.policy):
             integ.relinearise(X[k], integ.W[0])
         rows = integ.advance(X[k])[sub - 1 :: sub]  # the output samples of this call
+        x_lin = integ.x_lin
+        assert x_lin is not None
         n = min(per_call, n_out - k)
         for j in range(n):
             X[k + 1 + j] = rows[j]
             _normalise(X[k + 1 + j], L.quat)
-            if j < n - 1 and _moved(X[k + 1 + j], integ.x_lin, angle_idx, rate_idx, run.policy):
+            if j < n - 1 and _moved(X[k + 1 + j], x_lin, angle_idx, rate_idx, run.policy):
                 n = j + 1  # refresh at this sample: the rest of the call is recomputed
                 break
         k += n
