@@ -22,6 +22,7 @@ relative to it, both in bus axes.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -129,9 +130,17 @@ class _Chart:
         th_dot = 2 * q_dot[1:4]
         self.f_resid = ca.Function("resid", [xi, z_dd, w], [resid])
         self.f_thdot = ca.Function("thdot", [xi], [th_dot])
+        self._sym = (xi, z_dd, w, resid, th_dot, th, s, wr, sd)
+        self.ns = ns
+
+    @functools.cached_property
+    def f_jac(self) -> ca.Function:
+        """The casadi Jacobians of the residual (the expensive part of a chart: built on
+        first use, so ``Method.ANALYTIC`` never pays for them)."""
+        xi, z_dd, w, resid, th_dot, th, s, wr, sd = self._sym
         z = ca.vertcat(th, s)
         zd = ca.vertcat(wr, sd)
-        self.f_jac = ca.Function(
+        return ca.Function(
             "lin_jacobians",
             [xi, z_dd, w],
             [
@@ -143,7 +152,6 @@ class _Chart:
                 ca.jacobian(th_dot, th),
             ],
         )
-        self.ns = ns
 
 
 def _chart(plant: NonlinearPlant, op: OperatingPoint) -> _Chart:
@@ -156,12 +164,15 @@ def _chart(plant: NonlinearPlant, op: OperatingPoint) -> _Chart:
     return cache[key]
 
 
-def trim(plant: NonlinearPlant, op: OperatingPoint) -> Trim:
+def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.AD) -> Trim:
     """Static balance at the operating point: modal deflection and holding torques.
 
     Solves the modal rows of the equations of motion for ``q0`` (Newton, to 1e-14 of the
     modal scale) at the given hinge angles, then reads the bus and hinge torques that cancel
-    the remaining static loads.
+    the remaining static loads. The Newton iteration's stiffness is the casadi Jacobian
+    (``Method.AD``) or the analytic second-order form at the current deflection
+    (``Method.ANALYTIC``: no automatic differentiation at all); both are the exact
+    stiffness, so the trims agree to the iteration's tolerance.
     """
     L = plant.layout
     chart = _chart(plant, op)
@@ -184,8 +195,7 @@ def trim(plant: NonlinearPlant, op: OperatingPoint) -> Trim:
         r = np.array(chart.f_resid(xi, zero_dd, w)).ravel()
         if L.ns == L.nh or np.max(np.abs(r[modal])) < 1e-13 * max(1.0, np.max(np.abs(r))):
             break
-        _, _, Kz, _, _, _ = (np.array(a) for a in chart.f_jac(xi, zero_dd, w))
-        Kqq = Kz[modal, modal]
+        Kqq = _stiffness(plant, chart, xi, s0, method)[modal, modal]
         s0[L.nh :] -= np.linalg.solve(Kqq, r[modal])
     xi[3 : 3 + L.ns] = s0
     r = np.array(chart.f_resid(xi, zero_dd, w)).ravel()
@@ -193,6 +203,23 @@ def trim(plant: NonlinearPlant, op: OperatingPoint) -> Trim:
     w0[0:3] = -r[0:3]
     w0[3 : 3 + L.nh] = -r[3 : 3 + L.nh]
     return Trim(s0=s0, w0=w0, rate=chart.w_L, R_hat=chart.R_hat, n2=chart.n2)
+
+
+def _stiffness(
+    plant: NonlinearPlant, chart: _Chart, xi: np.ndarray, s0: np.ndarray, method: Method
+) -> np.ndarray:
+    """``K`` of the second-order form at shape ``s0`` (by ``method``; see :func:`trim`)."""
+    if method is Method.AD:
+        zero_dd, w = np.zeros(3 + plant.layout.ns), np.zeros(plant.layout.nw)
+        return np.array(chart.f_jac(xi, zero_dd, w)[2])
+    tr = Trim(
+        s0=s0.copy(),
+        w0=np.zeros(6 + plant.layout.nh),
+        rate=chart.w_L,
+        R_hat=chart.R_hat,
+        n2=chart.n2,
+    )
+    return analytic_second_order(chart.plant, tr).K
 
 
 def _linear_w(plant: NonlinearPlant, w0: np.ndarray) -> np.ndarray:
@@ -341,7 +368,7 @@ def linearise(
 ) -> LinearModel:
     """Linearise ``plant`` at ``op`` (trimmed) and return a named ``StateSpace``."""
     op = op or OperatingPoint()
-    tr = trim(plant, op)
+    tr = trim(plant, op, method=method)
     so = (
         jacobian_second_order(plant, op, tr)
         if method is Method.AD

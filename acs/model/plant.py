@@ -88,7 +88,7 @@ def linear_model(
     # it, and building the plant once saves a second symbolic build.
     gg = reference is Reference.LVLH and sc.orbit is not None
     plant = NonlinearPlant(sc, formulation=formulation, keep=keep, gravity_gradient=gg)
-    tr = trim(plant, op)
+    tr = trim(plant, op, method=method)
     so = (
         jacobian_second_order(plant, op, tr)
         if method is Method.AD
