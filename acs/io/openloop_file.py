@@ -10,12 +10,16 @@ Format (SI with unit suffixes; everything but ``schema_version`` and ``duration_
     formulation = "exact"        # or "small_mass"
 
     [initial]
-    attitude_quat = [1, 0, 0, 0] # q_IB, scalar first; or attitude_zyx_deg = [yaw, pitch, roll]
-    rate_deg_s = [0.1, 0.2, -0.1]                   # body rate, bus axes
-    hinge_angle_deg = { panel = 10.0 }
-    hinge_rate_deg_s = { panel = 0.5 }
+    quaternion = [1, 0, 0, 0]    # q_IB, scalar first; or attitude_zyx_deg = [yaw, pitch, roll]
+    omega_deg_s = [0.1, 0.2, -0.1]                  # body rate, bus axes
+    hinge_angles_deg = { panel = 10.0 }
+    hinge_rates_deg_s = { panel = 0.5 }
     modal = { antenna = [0.01, 0.0] }               # leading modal coordinates
-    modal_rate = { panel = [0.0, 0.02] }
+    modal_rates = { panel = [0.0, 0.02] }
+
+The ``[initial]`` keys are those of closed-loop scenario files (``docs/scenarios.md``); the
+old names (``attitude_quat``, ``rate_deg_s``, ``hinge_angle_deg``, ...) are errors naming
+the new key.
 
     [[input]]                    # piecewise constant, summed where segments overlap
     t_start_s = 0.0
@@ -37,6 +41,7 @@ import numpy as np
 from acs.errors import DataFileError, ModelError
 from acs.io.model_file import dcm_from_zyx_deg
 from acs.io.nodal_csv import read_text
+from acs.io.scenario_keys import reject_renamed
 from acs.io.toml_schema import Table
 from acs.model.attitude import from_dcm
 from acs.model.nonlinear import Formulation, NonlinearPlant
@@ -56,13 +61,13 @@ _TOP = (
     "input",
 )
 _INITIAL = (
-    "attitude_quat",
+    "quaternion",
     "attitude_zyx_deg",
-    "rate_deg_s",
-    "hinge_angle_deg",
-    "hinge_rate_deg_s",
+    "omega_deg_s",
+    "hinge_angles_deg",
+    "hinge_rates_deg_s",
     "modal",
-    "modal_rate",
+    "modal_rates",
 )
 _INPUT = (
     "t_start_s",
@@ -92,29 +97,30 @@ class OpenLoopScenario:
         x0 = plant.initial_state()
         if top.has("initial"):
             ini = top.table("initial")
+            reject_renamed(ini)
             ini.check_keys(_INITIAL)
-            key = ini.at_most_one(("attitude_quat", "attitude_zyx_deg"))
-            if key == "attitude_quat":
+            key = ini.at_most_one(("quaternion", "attitude_zyx_deg"))
+            if key == "quaternion":
                 q = ini.array(key, (4,))
                 nq = np.linalg.norm(q)
                 if abs(nq - 1.0) > 1e-6:
                     raise ini.error(
-                        f"initial.attitude_quat must be a unit quaternion, got norm {nq:.9g}"
+                        f"initial.quaternion must be a unit quaternion, got norm {nq:.9g}"
                     )
                 x0[L.quat] = q / nq
             elif key == "attitude_zyx_deg":
                 x0[L.quat] = from_dcm(dcm_from_zyx_deg(*ini.array(key, (3,))))
-            if ini.has("rate_deg_s"):
-                x0[L.u.start : L.u.start + 3] = np.deg2rad(ini.array("rate_deg_s", (3,)))
+            if ini.has("omega_deg_s"):
+                x0[L.u.start : L.u.start + 3] = np.deg2rad(ini.array("omega_deg_s", (3,)))
             for field_name, base in (
-                ("hinge_angle_deg", L.s.start),
-                ("hinge_rate_deg_s", L.u.start + 3),
+                ("hinge_angles_deg", L.s.start),
+                ("hinge_rates_deg_s", L.u.start + 3),
             ):
                 for name, val in _named(ini, field_name, L.hinge_names, "hinged appendage"):
                     x0[base + L.hinge_names.index(name)] = np.deg2rad(
                         ini.to_array(val, f"initial.{field_name}.{name}", ())
                     )
-            for field_name, base in (("modal", L.s.start), ("modal_rate", L.u.start + 3)):
+            for field_name, base in (("modal", L.s.start), ("modal_rates", L.u.start + 3)):
                 for name, val in _named(ini, field_name, L.appendage_names, "appendage"):
                     k = L.appendage_names.index(name)
                     arr = ini.to_array(val, f"initial.{field_name}.{name}", (None,))

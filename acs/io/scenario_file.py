@@ -24,6 +24,7 @@ import numpy as np
 from acs.errors import AcsInputError, ModelError
 from acs.io.hardware_file import parse_actuators, parse_sensors
 from acs.io.result_file import write_result
+from acs.io.scenario_keys import reject_renamed
 from acs.io.toml_schema import Table, show, type_name
 from acs.model.attitude import IDENTITY, from_rotvec, qmul
 from acs.verify.integrator import IntegrationMethod
@@ -286,6 +287,7 @@ def _reference(t: Table | None, orbit: object | None, warnings: list[str], where
 def _initial(t: Table | None, warnings: list[str]) -> InitialConditions:
     if t is None:
         return InitialConditions()
+    reject_renamed(t)
     t.check_keys(
         (
             "quaternion",

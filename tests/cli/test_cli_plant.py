@@ -91,7 +91,7 @@ def test_simulate_csv_columns(tmp_path, capsys):
     scen.write_text(
         "schema_version = 1\nduration_s = 2.0\noutput_step_s = 0.5\n"
         "gravity_gradient = false\n"
-        "[initial]\nrate_deg_s = [0.0, 0.1, 0.0]\nhinge_angle_deg = { panel = 5.0 }\n"
+        "[initial]\nomega_deg_s = [0.0, 0.1, 0.0]\nhinge_angles_deg = { panel = 5.0 }\n"
         "[[input]]\nt_start_s = 0.0\nt_end_s = 1.0\nbus_torque_Nm = [0.0, 0.0, 0.1]\n"
     )
     out = tmp_path / "r.csv"
@@ -113,12 +113,23 @@ def test_simulate_csv_columns(tmp_path, capsys):
         ("schema_version = 1\n", "duration_s"),
         ("schema_version = 1\nduration_s = 1.0\ndurration = 2\n", "did you mean"),
         ("schema_version = 1\nduration_s = -1.0\n", "duration_s"),
-        ("schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_angle_deg = { wing = 1.0 }\n",
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_angles_deg = { wing = 1.0 }\n",
          "wing"),
         ("schema_version = 1\nduration_s = 1.0\n[[input]]\nt_start_s = 0.3\nt_end_s = 0.2\n",
          "t_end_s"),
-        ("schema_version = 1\nduration_s = 1.0\n[initial]\nattitude_quat = [1, 1, 0, 0]\n",
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nquaternion = [1, 1, 0, 0]\n",
          "unit quaternion"),
+        # The old open-loop names: rejected, naming the key of docs/scenarios.md.
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nattitude_quat = [1, 0, 0, 0]\n",
+         "did you mean 'quaternion'"),
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nrate_deg_s = [0, 0, 0]\n",
+         "did you mean 'omega_deg_s'"),
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_angle_deg = { panel = 1.0 }\n",
+         "did you mean 'hinge_angles_deg'"),
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nhinge_rate_deg_s = { panel = 1.0 }\n",
+         "did you mean 'hinge_rates_deg_s'"),
+        ("schema_version = 1\nduration_s = 1.0\n[initial]\nmodal_rate = { panel = [0.0] }\n",
+         "did you mean 'modal_rates'"),
     ],
 )
 def test_simulate_bad_scenario(tmp_path, capsys, body, needle):
@@ -137,7 +148,7 @@ def test_simulate_reports_hinge_limit_crossing(tmp_path, capsys):
     scen.write_text(
         "schema_version = 1\nduration_s = 0.2\noutput_step_s = 0.05\n"
         "gravity_gradient = false\n"
-        "[initial]\nhinge_angle_deg = { panel = 169.9 }\nhinge_rate_deg_s = { panel = 30.0 }\n"
+        "[initial]\nhinge_angles_deg = { panel = 169.9 }\nhinge_rates_deg_s = { panel = 30.0 }\n"
     )
     assert main(["simulate", SEED, "--scenario", str(scen), "--out", str(tmp_path / "r.csv"),
                  "--json"]) == 0

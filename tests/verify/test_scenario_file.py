@@ -48,6 +48,10 @@ def test_units_converted(seed_sat) -> None:
     [
         ({"duraton_s": 1.0}, r"unknown key 'duraton_s' \(did you mean 'duration_s'\?\)"),
         ({"reference": {"kind": "hold", "quaternon": [1, 0, 0, 0]}}, "did you mean 'quaternion'"),
+        # The old open-loop names of the initial state (one vocabulary, docs/scenarios.md).
+        ({"initial": {"attitude_quat": [1, 0, 0, 0]}}, r"initial.*did you mean 'quaternion'"),
+        ({"initial": {"rate_deg_s": [0, 0, 0]}}, "did you mean 'omega_deg_s'"),
+        ({"initial": {"hinge_angle_deg": {"panel": 1.0}}}, "did you mean 'hinge_angles_deg'"),
         (
             {
                 "reference": {
