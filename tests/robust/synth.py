@@ -114,9 +114,9 @@ output_step_s = 0.1
 integrator_step_s = 0.01
 
 [initial]
-attitude_quat = [1.0, 0.0, 0.0, 0.0]
-rate_deg_s = [0.0, 0.0, 0.5]
-hinge_angle_deg = { wing = 0.0 }
+quaternion = [1.0, 0.0, 0.0, 0.0]
+omega_deg_s = [0.0, 0.0, 0.5]
+hinge_angles_deg = { wing = 0.0 }
 
 [[input]]
 t_start_s = 0.0

@@ -84,7 +84,7 @@ def test_closed_loop_step_count_is_bounded_up_front(tmp_path, capsys, edit, fiel
     "edit",
     [
         ("bus_torque_Nm = [0.01, 0.0, -0.02]", "bus_torque_Nm = [1e30, 0.0, 0.0]"),
-        ("hinge_angle_deg = { wing = 0.0 }", "hinge_angle_deg = { wing = 1e30 }"),
+        ("hinge_angles_deg = { wing = 0.0 }", "hinge_angles_deg = { wing = 1e30 }"),
     ],
 )
 def test_non_finite_state_stops_the_run_with_exit_1(tmp_path, capsys, edit):
