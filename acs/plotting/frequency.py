@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 from matplotlib.text import Text
@@ -189,7 +190,7 @@ def plot_bode(
         lj = pa.channel_L[sel, j]
         mags.append(_db(lj))
         (line,) = am.semilogx(f, mags[-1], lw=1.0, label=_margin_legend(ch))
-        colour = str(line.get_color())
+        colour = to_hex(line.get_color())
         ph = _phase(lj)
         ap.semilogx(f, _wrapped(ph) if wrap_phase else ph, lw=1.0, color=colour)
         labels += _mark_margins(ch, am, ap, colour, w[sel], ph, wmin, wmax, u, wrap_phase)
