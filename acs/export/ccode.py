@@ -30,7 +30,7 @@ from acs.io.export_file import c_array, c_double, c_identifier
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["c_library", "linear_c_library"]
+__all__ = ["c_library", "linear_c_library", "sections_c_library"]
 
 
 def c_library(export: ControllerExport) -> dict[str, str]:
@@ -180,3 +180,93 @@ def _source(c: str, P: str, A: FloatArray, B: FloatArray, C: FloatArray, D: Floa
         "",
     ]
     return "\n".join(lines)
+
+
+def sections_c_library(export: ControllerExport) -> dict[str, str]:
+    """The PD/PID + filters law in its structured form: ``{"<p>_sos.h", "<p>_sos.c"}``.
+
+    Same calling convention as :func:`linear_c_library` (prefix ``<p>_sos``), computed as
+    docs/flight-code.md writes it: ``a = -kp theta - kd omega - ki (x_I + dt/2 theta)``,
+    ``v = J_dec a``, per axis the sections in flight order in direct form II transposed
+    (``y = b0 w + z1; z1 = b1 w - a1 y + z2; z2 = b2 w - a2 y``), ``+ J_ff alpha_ref``; then
+    ``x_I += dt theta``. Equal to the flown state space up to rounding.
+    """
+    pd = export.pd
+    if pd is None:
+        raise AcsInputError(
+            f"design {export.name!r}: the sections form exists for the pd_notch family only, "
+            f"not {export.family}"
+        )
+    c = c_identifier(export.name).lower() + "_sos"
+    P = c.upper()
+    inputs = tuple(s.name for s in export.inputs)
+    n_sec = [int(s.shape[0]) for s in pd.sos]
+    n_states = 2 * sum(n_sec) + (3 if pd.integral else 0)
+    header = _header(c, P, n_states, inputs, tuple(s.name for s in export.outputs), export.dt,
+                     export.delay_s)  # fmt: skip
+    header = header.replace("u = C x + D y, x+ = A x + B y", "PD + J_dec + sections (DF2T)")
+    idx = {n: i for i, n in enumerate(inputs)}
+    for group in ("theta", "omega", "alpha_ref"):  # the C indexes each triple from its x
+        if f"{group}_x" in idx and [idx[f"{group}_{a}"] - idx[f"{group}_x"] for a in "xyz"] != [
+            0, 1, 2,
+        ]:  # fmt: skip
+            raise AcsInputError(f"design {export.name!r}: {group}_x..z are not consecutive inputs")
+    L = [f'#include "{c}.h"', ""]
+    consts = [("kp_", pd.kp), ("kd_", pd.kd), ("Jdec_", pd.J_dec)]
+    consts += [("ki_", pd.ki)] if pd.integral else []
+    consts += [("Jff_", pd.J_ff)] if "alpha_ref_x" in idx else []
+    for name, v in consts:
+        L += c_array(name, v)
+    for j, ax in enumerate("xyz"):
+        L += c_array(f"sos_{ax}_", pd.sos[j])
+    L += [
+        "",
+        f"void {c}_init({c}_state *s)",
+        "{",
+        "    int i;",
+        f"    for (i = 0; i < {P}_N_STATES_ALLOC; ++i) s->x[i] = 0.0;",
+        "}",
+        "",
+        f"void {c}_step({c}_state *s, const double y[{P}_N_INPUTS], double u[{P}_N_OUTPUTS])",
+        "{",
+        "    double a[3], v, w, th, om;" if not any(n_sec) else "    double a[3], v, w, o, th, om;",
+        "    int k;" if not any(n_sec) else "    int i, k;",
+        "    for (k = 0; k < 3; ++k) {",
+        f"        th = y[{idx['theta_x']} + k];",
+        f"        om = y[{idx['omega_x']} + k];",
+        "        a[k] = -kp_[k] * th - kd_[k] * om;",
+    ]
+    zi = 2 * sum(n_sec)  # integrator states after the section states
+    if pd.integral:
+        L += [f"        a[k] -= ki_[k] * (s->x[{zi} + k] + {c_double(0.5 * export.dt)} * th);"]
+    L += ["    }"]
+    off = 0
+    for j, ax in enumerate("xyz"):
+        L += [
+            "    v = 0.0;",
+            f"    for (k = 0; k < 3; ++k) v += Jdec_[{j}][k] * a[k];",
+            "    w = v;",
+        ]
+        if n_sec[j]:
+            L += [
+                f"    for (i = 0; i < {n_sec[j]}; ++i) {{",
+                f"        double *z = &s->x[{off} + 2 * i];",
+                f"        o = sos_{ax}_[i][0] * w + z[0];",
+                f"        z[0] = sos_{ax}_[i][1] * w - sos_{ax}_[i][4] * o + z[1];",
+                f"        z[1] = sos_{ax}_[i][2] * w - sos_{ax}_[i][5] * o;",
+                "        w = o;",
+                "    }",
+            ]
+        L += [f"    u[{j}] = w;"]
+        if "alpha_ref_x" in idx:
+            L += [
+                f"    for (k = 0; k < 3; ++k) u[{j}] += Jff_[{j}][k] * y[{idx['alpha_ref_x']} + k];"
+            ]
+        off += 2 * n_sec[j]
+    if pd.integral:
+        L += [f"    for (k = 0; k < 3; ++k) s->x[{zi} + k] += {c_double(export.dt)} * "
+              f"y[{idx['theta_x']} + k];"]  # fmt: skip
+    if n_states == 0:
+        L += ["    (void)s;"]
+    L += ["}", ""]
+    return {f"{c}.h": header, f"{c}.c": "\n".join(L)}

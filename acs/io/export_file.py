@@ -225,13 +225,14 @@ def write_files(
 
 
 #: ``--format`` choices of ``acs export``.
-FORMATS = ("json", "mat", "h", "c")
+FORMATS = ("json", "mat", "h", "c", "c-sections")
 
 
 def export_contents(export: ControllerExport, formats: tuple[str, ...]) -> dict[str, str | bytes]:
     """``{file name: content}`` of ``export`` in ``formats`` (:data:`FORMATS`): ``json`` ->
     ``controller.json``, ``mat`` -> ``controller.mat``, ``h`` -> ``<p>_constants.h``, ``c``
-    -> the C library ``<p>.c`` + ``<p>.h`` (:mod:`acs.export.ccode`)."""
+    -> the C library ``<p>.c`` + ``<p>.h`` (:mod:`acs.export.ccode`), ``c-sections`` -> the
+    structured PD + sections C ``<p>_sos.c`` + ``<p>_sos.h`` (PD/PID family only)."""
     bad = [f for f in formats if f not in FORMATS]
     if bad:
         raise AcsInputError(f"--format {bad[0]!r}: expected one of {', '.join(FORMATS)}")
@@ -248,4 +249,8 @@ def export_contents(export: ControllerExport, formats: tuple[str, ...]) -> dict[
         from acs.export.ccode import c_library
 
         out.update(c_library(export))
+    if "c-sections" in formats:
+        from acs.export.ccode import sections_c_library
+
+        out.update(sections_c_library(export))
     return out

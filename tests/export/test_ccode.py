@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from acs.export.ccode import c_library
-from acs.export.sil import CFLAGS, c_controller, find_compiler
+from acs.export.ccode import c_library, sections_c_library
+from acs.export.sil import CFLAGS, CController, c_controller, compile_shared, find_compiler
 from acs.io.export_file import c_array
-from tests.export.conftest import LINEAR, bundled, excitation, python_commands
+from tests.export.conftest import LINEAR, PD, bundled, excitation, python_commands
 from tests.export.recording import recorded
 
 CC = find_compiler()
@@ -97,5 +97,26 @@ def test_c_equals_python_on_recorded_flight(name: str, tmp_path: Path) -> None:
     assert Y.shape[0] >= 1000  # a full scenario at 10 Hz
     # 1e-12 relative to the peak command: the C and numpy sums differ in order only
     # (measured <= 4e-16)
+    err = np.abs(Uc - U).max() / np.abs(U).max()
+    assert err <= 1e-12, err
+
+
+@needs_cc
+@pytest.mark.parametrize("name", PD)
+def test_sections_c_equals_python_on_recorded_flight(name: str, tmp_path: Path) -> None:
+    """The structured PD + SOS C (docs/flight-code.md) against the flown Python controller."""
+    _, _, _, ex = bundled(name)
+    files = sections_c_library(ex)
+    lib = compile_shared(files, tmp_path, stem="sos")
+    c = CController(bundled(name)[2].new_controller(), lib, symbol=f"{ex.name}_sos")
+    subprocess.run(
+        [CC, *CFLAGS, "-c", str(tmp_path / f"{ex.name}_sos.c"), "-o", str(tmp_path / "sos.o")],
+        check=True,
+    )  # fmt: skip (strict, no warning)
+    Y, U = recorded(name)
+    c.reset()
+    Uc = np.array([c.step_vector(y) for y in Y])
+    # 1e-12 of the peak: direct form II transposed against the controllable-canonical
+    # state space, rounding only (the sosfilt test's bound; measured below 1e-15)
     err = np.abs(Uc - U).max() / np.abs(U).max()
     assert err <= 1e-12, err
