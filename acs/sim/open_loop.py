@@ -61,10 +61,12 @@ class OpenLoopResult:
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
     n_relinearisations: int
-    compiled: bool
+    compiled: bool  #: the right-hand side runs compiled (C)
     #: hinge name -> first time (s) its angle left the model's angle_limits (the model has
     #: no end stops: the motion continues, the crossing is reported)
     limit_crossings: dict[str, float] = field(default_factory=dict)
+    #: the whole step loop runs compiled (long runs, see :data:`COMPILE_MIN_STEPS`)
+    compiled_loop: bool = False
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Named columns for CSV output."""
@@ -218,5 +220,6 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         state_names=tuple(L.state_names()),
         input_names=tuple(L.input_names()),
         n_relinearisations=integ.n_relin,
-        compiled=integ.compiled,
+        compiled=dyn.compiled,
+        compiled_loop=integ.compiled,
     )

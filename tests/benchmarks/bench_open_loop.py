@@ -95,7 +95,8 @@ def main() -> None:
     dx = float(np.max(np.abs(res.x - X_old)))
     print(
         f"seed satellite free motion, {args.duration:g} s at h = {1e3 * args.step:g} ms, "
-        f"{plant.layout.nx} states, compiled: {res.compiled}, relinearisations "
+        f"{plant.layout.nx} states, compiled RHS/loop: {res.compiled}/{res.compiled_loop}, "
+        f"relinearisations "
         f"{res.n_relinearisations}"
     )
     print(f"engine     first run {first:7.2f} s (compilation included, if any)")
