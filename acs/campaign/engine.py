@@ -18,6 +18,7 @@ must see the same files at the same paths).
 from __future__ import annotations
 
 import math
+import os
 import time
 import traceback
 from collections.abc import Callable, Iterable, Mapping
@@ -82,12 +83,15 @@ def run_samples(
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=int(workers or 1),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-        )
+        import dask.config
+
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": _worker_environ()}):
+            cluster = LocalCluster(
+                n_workers=int(workers or 1),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
         client = Client(cluster)
     else:
         try:
@@ -105,6 +109,26 @@ def run_samples(
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+#: BLAS/OpenMP thread settings; OpenBLAS reads them when it loads.
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+
+
+def _worker_environ() -> dict[str, Any]:
+    """The nanny's pre-spawn environment with this process's BLAS thread settings instead
+    of Dask's ``1``: OpenBLAS loaded with another thread count sums in another order
+    (results differ in the last bits, measured), so local workers load it as this process
+    did, and their rows equal the in-process ones bit for bit."""
+    import dask.config
+
+    env = {
+        k: v
+        for k, v in dict(dask.config.get("distributed.nanny.pre-spawn-environ")).items()
+        if k not in THREAD_VARIABLES
+    }
+    env.update({k: os.environ[k] for k in THREAD_VARIABLES if k in os.environ})
+    return env
 
 
 class Progress:
