@@ -67,7 +67,8 @@ def main() -> None:
     print(f"in-process: {n} samples in {t_in:.1f} s = {n / t_in:.3f} samples/s")
     print(
         f"2 workers:  {n} samples in {t_2:.1f} s = {n / t_2:.3f} samples/s (worker evaluation "
-        f"time summed {eval_2:.1f} s; the rest is cluster start-up and each worker's design)"
+        f"time summed over both workers {eval_2:.1f} s; wall time also holds cluster start-up and"
+        " each worker's design)"
     )
     print(f"speed-up 2 workers / in-process: {t_in / t_2:.2f}x")
     print(f"samples per core-second (in-process): {n / t_in:.3f}")
