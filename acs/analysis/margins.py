@@ -208,7 +208,15 @@ def _refine_phase_crossing(
     elif hb == 0.0:
         w = b
     else:
-        w = _brent(lambda x: (lambda z: z.imag / abs(z))(one(x)), a, b)
+        g = lambda x: (lambda z: z.imag / abs(z))(one(x))  # noqa: E731
+        ga, gb = g(a), g(b)
+        if ga * gb > 0.0:
+            # The grid's sign change is round-off at an end point (Im L of a sampled loop at
+            # the Nyquist frequency is zero to rounding, and the vectorised and scalar
+            # evaluations may round to opposite signs): the end nearer the axis is the root.
+            w = a if abs(ga) <= abs(gb) else b
+        else:
+            w = _brent(g, a, b)
     Lw = one(w)
     if not np.isfinite(Lw) or Lw.real >= 0.0 or abs(Lw.imag) > 1e-6 * abs(Lw):
         return None  # a sign change through a pole (|L| -> inf), not a crossing

@@ -198,3 +198,25 @@ def test_gain_reduction_margin_of_a_conditionally_stable_loop(factor, stable):
     assert cm.gain_reduction_margin_db == pytest.approx(20 * np.log10(gm[i]), rel=1e-10)
     k = 10 ** (cm.gain_reduction_margin_db / 20)
     assert siso(factor * k * L).stability().stable is stable
+
+
+def test_phase_crossing_at_an_end_point_rounded_to_opposite_signs():
+    """A sampled loop is real at the Nyquist frequency: Im L there is round-off, and the grid
+    (vectorised) and the refinement (scalar) evaluations may round it to opposite signs. The
+    crossing is then the end point itself, not a root-finding error (tutorial LQG design)."""
+    from acs.analysis.margins import phase_crossings
+
+    a, b = 30.4, 31.4
+
+    def f(w):  # -2 + j Im: Im falls linearly to +1e-17 at b (scalar rounding)
+        w = np.asarray(w, float)
+        return -2.0 + 1j * (0.1 * (b - w) / (b - a) + 1e-17)
+
+    omega = np.array([a, b])
+    L = np.array([-2.0 + 0.1j, -2.0 - 1e-17j])  # the grid rounded Im L(b) negative
+    listed, faint = phase_crossings(f, omega, L)
+    assert faint == []
+    assert len(listed) == 1
+    # Closed form: the crossing is at b where |L| = 2, a gain margin of -20 log10 2 dB.
+    assert listed[0].omega == b
+    assert listed[0].margin_db == pytest.approx(-20 * np.log10(2.0), rel=1e-12)
