@@ -1,4 +1,4 @@
-"""The one ``[initial]`` vocabulary of scenario files, open- and closed-loop (``docs/scenarios.md``).
+"""The one ``[initial]`` vocabulary of open- and closed-loop scenario files (docs/scenarios.md).
 
 Open-loop files (``acs simulate``) used other names for the same initial state before; those
 names are rejected with a message naming the key that replaced them.

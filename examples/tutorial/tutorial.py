@@ -32,8 +32,8 @@ def main(argv: list[str] | None = None) -> int:
     passed = True
     for name in ("tutorial_pd_notch", "tutorial_lqg"):
         d = acs.load_design(HERE / f"{name}.toml")
-        d.controller
-        print(d)
+        c = d.controller
+        print(d, "- closed loop on the design plant", "stable" if c.stable else "UNSTABLE")
 
         # The loop the review analyses, its margins, and a figure.
         a = acs.analyse(d)

@@ -33,7 +33,14 @@ ALL_BLOCKS = [b for page in PAGES for b in blocks(page)]
 LANGS = {"python", "sh", "toml", "json", "yaml", "text"}
 
 #: Pages whose blocks take minutes (controller designs, flights, reports, margin sweeps).
-SLOW_PAGES = {"README.md", "analysis.md", "design.md", "review.md", "tutorial.md", "verification.md"}
+SLOW_PAGES = {
+    "README.md",
+    "analysis.md",
+    "design.md",
+    "review.md",
+    "tutorial.md",
+    "verification.md",
+}
 
 
 def _id(b: Block) -> str:

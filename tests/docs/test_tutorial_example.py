@@ -22,7 +22,10 @@ def test_committed_panel_csv_is_the_generator_output(tmp_path: Path) -> None:
     committed = read_nodal_csv(HERE / "panel_modes.csv")
     for name in ("r", "m", "phi_t", "phi_r", "Omega", "zeta"):
         np.testing.assert_allclose(
-            getattr(committed, name), getattr(fresh, name), rtol=1e-12, atol=1e-15,
+            getattr(committed, name),
+            getattr(fresh, name),
+            rtol=1e-12,
+            atol=1e-15,
             err_msg=name,
         )
     # and the script writes exactly that file, anywhere it is told to
