@@ -109,3 +109,14 @@ def test_fresh_interpreter_api_path() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "Spacecraft seed_sat"
+
+
+def test_design_review_repr_is_the_verdict_per_requirement(seed) -> None:  # noqa: ANN001
+    d, _ = seed
+    r = d.review(fly=False)
+    text = repr(r)
+    lines = text.splitlines()
+    assert lines[0].startswith("DesignReview 'seed_pd_notch': ")
+    assert len(lines) == 1 + len(r.requirements) + len(r.checks)
+    assert all(line.startswith(("  [PASS]", "  [FAIL]")) for line in lines[1:])
+    assert "array(" not in text and "StateSpace" not in text

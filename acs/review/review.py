@@ -144,6 +144,21 @@ class DesignReview:
     def passed(self) -> bool:
         return all(r.passed for r in self.requirements) and all(c.passed for c in self.checks)
 
+    def __repr__(self) -> str:
+        """The verdict and one line per requirement and check (the objects inside are
+        attributes: ``analysis``, ``flights``, ...)."""
+        n_fail = sum(not r.passed for r in self.requirements) + sum(
+            not c.passed for c in self.checks
+        )
+        lines = [
+            f"DesignReview {self.spec.name!r}: {'PASS' if self.passed else 'FAIL'} "
+            f"({len(self.requirements)} requirements, {len(self.checks)} checks, "
+            f"{n_fail} failed, {len(self.flights)} flights)"
+        ]
+        lines += [f"  [{'PASS' if r.passed else 'FAIL'}] {r.message}" for r in self.requirements]
+        lines += [f"  [{'PASS' if c.passed else 'FAIL'}] {c.message}" for c in self.checks]
+        return "\n".join(lines)
+
     def margins(self) -> dict[str, float]:
         """Flat margins of the design-plant loop, every one "larger is better": per loop point
         and channel (``input.T_x.phase_margin_deg``...), multiloop (``input.mimo.disk_margin``),
