@@ -73,6 +73,7 @@ def _main(argv: Sequence[str] | None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
+    _show_plausibility_warnings(args.command)
     try:
         return int(args._run(args))
     except AcsInputError as exc:
@@ -87,6 +88,24 @@ def _main(argv: Sequence[str] | None) -> int:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         print(f"acs {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
+
+
+def _show_plausibility_warnings(command: str) -> None:
+    """Print acs's plausibility warnings as ``acs CMD: warning: message`` lines."""
+    import warnings
+
+    from acs.io.plausibility import AcsPlausibilityWarning
+
+    shown = getattr(warnings.showwarning, "_acs_original", warnings.showwarning)
+
+    def show(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
+        if issubclass(category, AcsPlausibilityWarning):
+            print(f"acs {command}: warning: {message}", file=sys.stderr)
+        else:
+            shown(message, category, filename, lineno, file, line)
+
+    show._acs_original = shown  # type: ignore[attr-defined]
+    warnings.showwarning = show
 
 
 if __name__ == "__main__":

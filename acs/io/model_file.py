@@ -191,11 +191,15 @@ def parse_model(doc: Mapping[str, object], *, where: str, base_dir: Path) -> Spa
     for k, entry in enumerate(top.table_list("appendage")):
         appendages.append(_read_appendage(entry, k, where=where, base_dir=Path(base_dir)))
     try:
-        return Spacecraft(
+        sc = Spacecraft(
             name=name, bus=bus, appendages=tuple(appendages), orbit=orbit, source=where
         )
     except ModelError as exc:
         raise exc.located(where) from None
+    from acs.io.plausibility import model_warnings, warn
+
+    warn([f"{where}: {m}" for m in model_warnings(sc)])
+    return sc
 
 
 def dcm_from_zyx_deg(yaw_deg: float, pitch_deg: float, roll_deg: float) -> FloatArray:

@@ -77,6 +77,9 @@ def nodal_from_arrays(
                 raise ModelError(
                     f"generalised_masses must be {n} positive numbers, got {gm.tolist()}"
                 )
+            from acs.io.plausibility import generalised_mass_warnings, warn
+
+            warn(generalised_mass_warnings(gm, where))
             scale = 1.0 / np.sqrt(gm)
             if phi_t.ndim == 3 and phi_t.shape[2] == n:
                 phi_t = phi_t * scale
