@@ -80,7 +80,7 @@ def _check_outputs(args: argparse.Namespace, model: str, names: list[str]) -> di
         out = _out_dir(args, f"{model}-{name}")
         for p in result_paths(out, name):
             if p.exists():
-                raise AcsInputError(f"--out: refusing to overwrite {p} (results are never overwritten)")
+                raise AcsInputError(f"--out: refusing to overwrite {p} (results are kept)")
         if out.exists() and not out.is_dir():
             raise AcsInputError(f"--out {str(out)!r} is not a folder")
         check_output_location(out / f"{name}.csv")

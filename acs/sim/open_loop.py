@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from acs.errors import AcsError, AcsInputError
-from acs.sim.budget import check_budget
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
+from acs.sim.budget import check_budget
 from acs.sim.dynamics import plant_dynamics
 from acs.sim.etd import ETDRK4, RelinPolicy
 
@@ -138,7 +138,9 @@ def _check_finite(x: np.ndarray, prev: np.ndarray | None, t: float, names: tuple
     bad = [names[i] for i in np.flatnonzero(~np.isfinite(x))]
     if prev is None:
         raise OpenLoopFailure(
-            f"the initial state is not finite in {bad[:6]}", t=t, state=dict(zip(names, x.tolist()))
+            f"the initial state is not finite in {bad[:6]}",
+            t=t,
+            state=dict(zip(names, x.tolist(), strict=True)),
         )
     raise OpenLoopFailure(
         f"the state became non-finite in {bad[:6]}{' ...' if len(bad) > 6 else ''} (inputs or "

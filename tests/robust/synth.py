@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Small synthetic input files for the issue-12 robustness tests (written by the tests).
 
 Every writer returns the path it wrote. The inputs are chosen cheap to run: a bus with one

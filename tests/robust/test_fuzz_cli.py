@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Acceptance fuzz suite of issue 12: every input kind, mutated, through ``acs.cli.main.main``.
 
 For each input kind a small valid file set is written (:mod:`tests.robust.synth`), one file

@@ -23,7 +23,9 @@ def test_origin_is_a_warned_guess():
 
 
 def test_point_given_with_or_without_its_grid():
-    point, grid, notes = _interface_point(ImportOptions(interface_point=(1.0, 2.0, 3.5)), None, MEFF)
+    point, grid, notes = _interface_point(
+        ImportOptions(interface_point=(1.0, 2.0, 3.5)), None, MEFF
+    )
     assert point.tolist() == [1.0, 2.0, 3.5] and grid is None and notes == ()
     opts = ImportOptions(interface_grid=7, interface_point=[0.5, 0, 0])
     point, grid, notes = _interface_point(opts, None, MEFF)

@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Defect 4 of issue 12: inputs that raised tracebacks now give exit 2 naming file and field."""
 
 from __future__ import annotations

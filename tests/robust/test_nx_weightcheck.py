@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Defect 1 of issue 12: NX WEIGHTCHECK blocks of reduced sets (M O + change block only).
 
 The synthetic f06 follows the NX layout of the guide's §5: a full G-set block, then N, F and A

@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Defects 7, 8 and 9 of issue 12: where outputs may go, and that they appear whole or not at all."""
 
 from __future__ import annotations
@@ -92,7 +93,9 @@ def test_late_io_error_is_a_message_and_leaves_nothing(tmp_path, monkeypatch, ca
     assert not out.parent.exists() or list(out.parent.iterdir()) == []
 
 
-def test_only_the_projects_own_reports_folder_is_replaced_without_force(tmp_path, monkeypatch, capsys):
+def test_only_the_projects_own_reports_folder_is_replaced_without_force(
+    tmp_path, monkeypatch, capsys
+):
     """Defect 9: any ancestor named reports used to count (``--out /x/reports/q1/mine.csv``)."""
     f = _project(tmp_path, monkeypatch)
     user = tmp_path / "x" / "reports" / "q1" / "mine.csv"
@@ -109,7 +112,9 @@ def test_only_the_projects_own_reports_folder_is_replaced_without_force(tmp_path
     assert main([str(a) for a in [*argv, user, "--force"]]) == 0
     assert in_project_reports(tmp_path / "proj" / "reports" / "a" / "b.csv")
     assert not in_project_reports(tmp_path / "proj" / "reports")  # the folder itself
-    assert in_project_reports(tmp_path / "d" / "reports" / "f.csv", (tmp_path / "d" / "designs" / "a.toml",))
+    assert in_project_reports(
+        tmp_path / "d" / "reports" / "f.csv", (tmp_path / "d" / "designs" / "a.toml",)
+    )
 
 
 def test_junit_file_is_not_overwritten_without_force(tmp_path, monkeypatch, capsys):
@@ -131,7 +136,10 @@ def test_result_set_appears_whole_or_not_at_all(tmp_path):
     with pytest.raises(KeyboardInterrupt), ResultSet() as rs:
         rs.path(a).write_text("new a")
         raise KeyboardInterrupt  # Ctrl-C between the two files
-    assert a.read_text() == "old a" and sorted(p.name for p in a.parent.iterdir()) == ["a.csv", "b.npz"]
+    assert a.read_text() == "old a" and sorted(p.name for p in a.parent.iterdir()) == [
+        "a.csv",
+        "b.npz",
+    ]
     with pytest.raises(OSError), atomic_path(tmp_path / "new" / "c.csv") as tmp:
         tmp.write_text("half")
         raise OSError("disk full")

@@ -14,7 +14,11 @@ from tests.robust import synth
 
 def test_bus_com_offset_of_1e30_m(tmp_path):
     model = synth.write_model(tmp_path, "rigid")
-    model.write_text(model.read_text().replace("com_offset_m = [0.0, 0.0, 0.0]", "com_offset_m = [1e30, 0.0, 0.0]"))
+    model.write_text(
+        model.read_text().replace(
+            "com_offset_m = [0.0, 0.0, 0.0]", "com_offset_m = [1e30, 0.0, 0.0]"
+        )
+    )
     with pytest.warns(AcsPlausibilityWarning, match=r"tiny\.toml: bus: com_offset_m = \[1e\+30"):
         load_model(model)
 
@@ -33,7 +37,9 @@ def test_generalised_masses_of_1e79(tmp_path):
 
 def test_cli_prints_the_warning(tmp_path, capsys):
     model = synth.write_model(tmp_path, "rigid")
-    model.write_text(model.read_text().replace("point_m = [0.5, 0.0, 0.0]", "point_m = [500000.0, 0.0, 0.0]"))
+    model.write_text(
+        model.read_text().replace("point_m = [0.5, 0.0, 0.0]", "point_m = [500000.0, 0.0, 0.0]")
+    )
     main(["modes", str(model)])
     err = capsys.readouterr().err
     assert "acs modes: warning:" in err and "point_m" in err and "appendage 'wing'" in err

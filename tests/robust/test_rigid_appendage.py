@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (fixed-width solver lines and long literal inputs)
 """Defect 3 of issue 12: rigid appendages (mass, centre of mass, inertia; no modes).
 
 A rigid panel hinged about the bus z axis on a free-floating bus: with every offset in the
