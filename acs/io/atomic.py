@@ -187,7 +187,7 @@ def check_output_file(
     if p.is_dir():
         raise AcsInputError(f"{option} {str(path)!r} is a directory")
     if p.exists() and not (force or in_project_reports(p, inputs)):
-        raise AcsInputError(f"{option} {str(path)!r} exists; pass --force to overwrite it")
+        raise AcsInputError(f"{option} {str(path)!r} exists; use --force to overwrite it")
     check_output_location(p, option=option)
     return p
 
@@ -201,6 +201,6 @@ def check_output_folder(
         raise AcsInputError(f"--out {str(path)!r} is not a folder")
     existing = [str(p / n) for n in names if (p / n).exists()]
     if existing and not (force or in_project_reports(p / names[0], inputs)):
-        raise AcsInputError(f"--out: {existing[0]} exists; pass --force to overwrite it")
+        raise AcsInputError(f"--out: {existing[0]} exists; use --force to overwrite it")
     check_output_location(p / (names[0] if names else "x"))
     return p
