@@ -259,6 +259,10 @@ def _rule(t: DesignTable, key: str) -> TruncationRule:
 
 def _sampling(t: DesignTable) -> SamplingSpec:
     rate = t.number("rate_hz", positive=True)
+    # An attitude controller runs between once a day-ish and a MHz; outside, the design's
+    # root-finding on the sampled loop has nothing to work with (1e-300 Hz gave NaN).
+    if not 1e-5 <= rate <= 1e6:
+        raise t.error(f"{t.name('rate_hz')} must be in [1e-5, 1e6] Hz, got {rate:g}")
     delay = t.number("delay_s", default=0.0, nonnegative=True)
     if delay > 1.0 / rate * (1 + 1e-12):
         raise t.error(

@@ -186,6 +186,12 @@ def simulate_closed_loop(
     dt = float(getattr(controller, "dt", np.nan))
     if not (np.isfinite(dt) and dt > 0.0):
         raise AcsInputError(f"controller sample period must be > 0 s, got {dt}")
+    if scenario.duration < dt:
+        raise AcsInputError(
+            f"duration_s = {scenario.duration:g} s is shorter than one controller sample "
+            f"period ({dt:g} s)",
+            where=scenario.source,
+        )
     settings = scenario.integrator
     h_max = dt if settings.max_step is None else min(settings.max_step, dt)
     check_budget(

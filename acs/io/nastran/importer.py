@@ -215,7 +215,9 @@ def _choose_key(results: list[SolverResults], options: ImportOptions) -> ResultK
             where=results[0].source,
         )
     raise AcsInputError(
-        f"several subcases have modes: {sorted(k.subcase for k in keys)}; choose one (subcase)"
+        f"several subcases have modes: {sorted(k.subcase for k in keys)}; choose one "
+        "(--subcase / subcase)",
+        where=", ".join(r.source for r in results),
     )
 
 

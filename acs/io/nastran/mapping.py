@@ -183,7 +183,8 @@ def choose_interface(
             break
     raise AcsInputError(
         "choose the interface grid (interface_grid / --interface-grid): "
-        + (f"grids with zero eigenvectors are {zero}" if zero else "no grid has zero eigenvectors")
+        + (f"grids with zero eigenvectors are {zero}" if zero else "no grid has zero eigenvectors"),
+        where=where,
     )
 
 
