@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from acs import __version__
@@ -49,10 +51,38 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    seen = _watch_sigint()
     try:
         return _main(argv)
     except KeyboardInterrupt:  # at any point, start-up included: no traceback, exit 130
         return interrupted()
+    except Exception:
+        if seen:  # a Ctrl-C that a C extension turned into another error (casadi: TypeError)
+            return interrupted()
+        raise
+    finally:
+        seen.restore()
+
+
+class _SigintWatch(list):
+    """Records SIGINTs (and still raises KeyboardInterrupt); true once one arrived."""
+
+    def restore(self) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+
+
+def _watch_sigint() -> _SigintWatch:
+    watch = _SigintWatch()
+    watch.previous = None
+    if threading.current_thread() is threading.main_thread():
+
+        def handler(signum, frame):  # noqa: ANN001
+            watch.append(signum)
+            raise KeyboardInterrupt
+
+        watch.previous = signal.signal(signal.SIGINT, handler)
+    return watch
 
 
 def interrupted() -> int:

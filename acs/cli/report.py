@@ -54,6 +54,18 @@ def _out_dir(args: argparse.Namespace, name: str) -> Path:
                 "choose another folder or pass --force",
                 where=str(out),
             )
+        from acs.io.atomic import in_project_reports
+
+        ours = sorted(p.name for p in out.iterdir() if p.name in GENERATED)
+        if ours and not in_project_reports(out / ours[0], tuple(args.designs)):
+            raise AcsInputError(
+                f"--out folder outside the project's reports/ already holds {ours[0]}; "
+                "pass --force to replace it",
+                where=str(out),
+            )
+    from acs.io.atomic import check_output_location
+
+    check_output_location(out / "index.html")
     return out
 
 
