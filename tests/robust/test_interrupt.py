@@ -2,7 +2,8 @@
 
 Each run is a subprocess interrupted after a seeded random delay spread over start-up,
 computation and writing. Whatever the point: no traceback, exit 130 (or 0 when the run had
-already finished), and the outputs are either the complete previous ones or absent:
+already finished; or death by SIGINT when it lands in interpreter start-up, before any acs
+code), and the outputs are either the complete previous ones or absent:
 
 * ``acs simulate --force`` over a previous complete CSV: the file afterwards is byte-equal
   to the previous one (the runs are deterministic, so a completed new run gives the same
@@ -59,7 +60,9 @@ def _timed(argv: list[str], cwd: Path) -> float:
 
 def _check_exit(code: int, err: str) -> None:
     assert "Traceback" not in err, err
-    assert code in (0, 130), (code, err)
+    # -SIGINT: the signal came during interpreter start-up, before Python installs its
+    # handler; the process ends at once, before any acs code ran (a shell shows 130 too)
+    assert code in (0, 130, -signal.SIGINT), (code, err)
     if code == 130:
         assert "interrupted" in err
 
