@@ -55,10 +55,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _main(argv)
     except KeyboardInterrupt:  # at any point, start-up included: no traceback, exit 130
-        return interrupted()
+        return interrupted(hard=bool(seen))
     except Exception:
         if seen:  # a Ctrl-C that a C extension turned into another error (casadi: TypeError)
-            return interrupted()
+            return interrupted(hard=True)
         raise
     finally:
         seen.restore()
@@ -85,12 +85,25 @@ def _watch_sigint() -> _SigintWatch:
     return watch
 
 
-def interrupted() -> int:
-    """Ctrl-C: one line on stderr, exit code 130 (128 + SIGINT); outputs are atomic."""
+def interrupted(*, hard: bool = False) -> int:
+    """Ctrl-C: one line on stderr, exit code 130 (128 + SIGINT); outputs are atomic.
+
+    ``hard`` (a real SIGINT): leave at once with ``os._exit(130)``, skipping interpreter
+    finalisation, which can abort (SIGABRT) when a C extension was interrupted mid-call.
+    """
     try:
         print("acs: interrupted", file=sys.stderr)
     except (KeyboardInterrupt, OSError):
         pass
+    if hard:
+        import os
+
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (KeyboardInterrupt, OSError, ValueError):
+                pass
+        os._exit(130)
     return 130
 
 
