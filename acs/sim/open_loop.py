@@ -185,7 +185,9 @@ def _check_finite(x: np.ndarray, prev: np.ndarray | None, t: float, names: tuple
     bad = [names[i] for i in np.flatnonzero(~np.isfinite(x))]
     if prev is None:
         raise OpenLoopFailure(
-            f"the initial state is not finite in {bad[:6]}", t=t, state=dict(zip(names, x.tolist()))
+            f"the initial state is not finite in {bad[:6]}",
+            t=t,
+            state=dict(zip(names, x.tolist(), strict=True)),
         )
     raise OpenLoopFailure(
         f"the state became non-finite in {bad[:6]}{' ...' if len(bad) > 6 else ''} (inputs or "
