@@ -8,7 +8,7 @@ with the design's reference, truncation rule and hinge drives, at the sample's h
 angles; the actuator and sensor matrices of the sample multiply its torque inputs and its
 measured attitude/rate outputs; the loop is closed with the design's feedback compensator
 at the sample's computational delay and star-tracker latency
-(:meth:`~acs.design.controller_design.ControllerDesign.loop_delays` otherwise). Each requirement is then
+(:meth:`ControllerDesign.loop_delays` otherwise). Each requirement is then
 evaluated by :func:`acs.review.requirements.evaluate_loop_requirement` on the loop broken at
 the plant input, at the sample's own values: ``over = "hinge_angles"`` and a flexible
 requirement's ``frequency_dispersion`` are not applied on top (the campaign samples the

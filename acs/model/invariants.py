@@ -1,4 +1,4 @@
-"""Modal invariants of an appendage (spec §2): computed once, vectorised over nodes.
+"""Modal invariants of an appendage (docs/dynamics.md §2): computed once, vectorised over nodes.
 
 For nodes ``i`` with mass ``m_i``, position ``r_i`` and mode-shape rows ``A_i`` (3 x n),
 with ``d_i = r_i + A_i q`` the deformed position (appendage frame):
@@ -19,7 +19,7 @@ H1        (n, 3, n)  ``H(q) = P_r + q_k H1_k``, ``H1_k = sum m_i [a_ik x] A_i``
 
 so that the appendage inertia about its interface is ``I(q)``, its first moment
 ``S(q) = S0 + P_t q`` and the angular-momentum coupling of the modal rates ``H(q) qdot``.
-``K(a, b) = (a.b) I - b a^T`` (spec §2). Nodal rotary inertia ``j_i`` (with rotation shapes
+``K(a, b) = (a.b) I - b a^T`` (dynamics.md §2). Nodal rotary inertia ``j_i`` (with rotation shapes
 ``Phi_i``) enters to first order: it does not rotate with the elastic deformation, so it adds
 to ``I0``, ``P_r`` and ``M_q`` only.
 
@@ -66,12 +66,12 @@ class ModalInvariants:
 
     @property
     def K_q(self) -> FloatArray:
-        """Modal stiffness ``M_q diag(Omega^2)`` (spec §2)."""
+        """Modal stiffness ``M_q diag(Omega^2)`` (docs/dynamics.md §2)."""
         return self.M_q * (self.Omega**2)[None, :]
 
     @property
     def C_q(self) -> FloatArray:
-        """Modal damping ``M_q diag(2 zeta Omega)`` (spec §2)."""
+        """Modal damping ``M_q diag(2 zeta Omega)`` (docs/dynamics.md §2)."""
         return self.M_q * (2.0 * self.zeta * self.Omega)[None, :]
 
     def select(self, keep: np.ndarray) -> ModalInvariants:

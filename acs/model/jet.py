@@ -3,7 +3,7 @@
 A :class:`Jet` carries ``v`` (any shape ``X``), ``d`` (``(n,) + X``: first derivatives along
 ``n`` coordinates) and ``dd`` (``(n, n) + X``). Bilinear operations follow the product rule,
 so polynomial and rotation-matrix expressions get exact derivatives. This is what the
-analytic linearisation (:mod:`acs.model.linear_analytic`) uses to write the spec §5
+analytic linearisation (:mod:`acs.model.linear_analytic`) uses to write the docs/dynamics.md §5
 quantities and their derivatives once, in numpy, independently of casadi.
 """
 

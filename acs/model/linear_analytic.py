@@ -1,4 +1,4 @@
-"""Analytic linearised equations (spec §5), written in numpy from the modal invariants.
+"""Analytic linearised equations (docs/dynamics.md §5), written in numpy from the modal invariants.
 
 Second-order form in generalised coordinates ``z = (theta, s)`` (small attitude rotation
 vector relative to the reference frame, hinge angles, modal coordinates) and ``z_dot =
@@ -106,7 +106,7 @@ def appendage_jets(
     P = Jet.const(p, ns)
     CS = _mv(C, S)
     f = P.scale(inv.mass) + CS
-    # J_O = C I C^T + m K(p, p) + 2 (p.CS) I - p CS^T - CS p^T   (spec §2: K(a,b) = a.b I - b a^T)
+    # J_O = C I C^T + m K(p, p) + 2 (p.CS) I - p CS^T - CS p^T   (dynamics.md §2)
     J_O = (C @ I_loc) @ C.T + Jet.const(inv.mass * (p @ p * np.eye(3) - np.outer(p, p)), ns)
     J_O = J_O + times_identity(dot(P, CS)).scale(2.0) - outer(P, CS) - outer(CS, P)
     g = Jet.const(np.zeros((3, ns)), ns)

@@ -1,6 +1,6 @@
 """Linearisation at an operating point -> python-control ``StateSpace`` with named signals.
 
-Two operating points (spec §5): inertial hold (bus at rest in inertial space, any hinge
+Two operating points (docs/dynamics.md §5): inertial hold (bus at rest in inertial space, any hinge
 angles; gravity gradient is not included because it is not constant there) and LVLH/nadir
 pointing on a circular orbit (bus axes aligned with the local orbital frame: ``z`` to nadir,
 ``y`` against the orbit normal, ``x`` completing the triad; reference rate ``(0, -n, 0)``),
@@ -8,11 +8,11 @@ with gravity gradient and gyroscopic terms. The operating point is *trimmed*: th
 modal deflection under centrifugal and gravity-gradient loads and the constant bus and hinge
 torques that hold it are solved for and reported.
 
-Two independent routes give the same matrices (spec §7.3): the Jacobian of the nonlinear
+Two independent routes give the same matrices (docs/dynamics.md §7.3): the Jacobian of the nonlinear
 casadi model by automatic differentiation (:func:`jacobian_second_order`), and the analytic
 form (:mod:`acs.model.linear_analytic`).
 
-State order (spec §5): ``theta (3), omega (3), then (phi, phi_dot) per hinge, then
+State order (docs/dynamics.md §5): ``theta (3), omega (3), then (phi, phi_dot) per hinge, then
 (q, q_dot) per appendage``. Signal names (python-control allows no dots): ``theta_x``,
 ``omega_x``, ``<hinge>_phi``, ``<hinge>_phi_dot``, ``<app>_q1``, ``<app>_q1_dot``; inputs
 ``T_x, T_y, T_z, <hinge>_M_e, Td_x, Td_y, Td_z``; pointing outputs ``<app>_<name>_x``.
@@ -247,7 +247,7 @@ def jacobian_second_order(plant: NonlinearPlant, op: OperatingPoint, tr: Trim) -
 
 
 def analytic_second_order(plant: NonlinearPlant, tr: Trim) -> SecondOrder:
-    """The same from the analytic form (spec §5)."""
+    """The same from the analytic form (docs/dynamics.md §5)."""
     return second_order_model(
         plant.sc,
         plant.parts,

@@ -1,10 +1,10 @@
-"""Nonlinear equations of motion (spec §4) as casadi expressions.
+"""Nonlinear equations of motion (docs/dynamics.md §4) as casadi expressions.
 
 Formulation. With shape coordinates ``s = (phi_1..phi_h, q_1..q_a)`` (hinge angles, then the
 modal coordinates of every appendage in model order) and speeds ``u = (omega, s_dot)``
 (``omega`` the absolute bus rate in bus axes), the kinetic energy of the system relative to
 its centre of mass is ``T = 1/2 u^T M(s) u``. ``M`` is the Schur complement
-``M_rr - B^T B / m`` of the mass matrix in ``(v, u)`` (spec §4, translation eliminated);
+``M_rr - B^T B / m`` of the mass matrix in ``(v, u)`` (docs/dynamics.md §4, translation eliminated);
 with the small-appendage-mass option it is ``M_rr`` (everything about the bus centre of
 mass). The equations are the Euler–Poincaré/Lagrange equations of that reduced system::
 
@@ -12,7 +12,7 @@ mass). The equations are the Euler–Poincaré/Lagrange equations of that reduce
 
 with ``V`` the elastic, hinge-spring and gravity-gradient potential and ``Q`` the
 generalised forces (bus and external torques, hinge motor torque, damping). The gravity
-field is expanded to first order about the system centre of mass (spec §4), which gives the
+field is expanded to first order about the system centre of mass (dynamics.md §4), which gives the
 gravity-gradient torque ``3 mu/R^3 R x J_c R`` and the potential
 ``mu/(2R^3) (3 R^T J_c(s) R - tr J_c(s))`` whose ``s``-gradient is the hinge and modal
 gravity-gradient load. ``M`` is assembled from the modal invariants only, so one evaluation
@@ -222,7 +222,7 @@ def plant_parts(sc: Spacecraft, keep: dict[str, np.ndarray] | None = None) -> tu
 
 
 class NonlinearPlant:
-    """Casadi model of the full nonlinear equations (spec §4).
+    """Casadi model of the full nonlinear equations (docs/dynamics.md §4).
 
     Parameters
     ----------

@@ -21,11 +21,11 @@ class Method(enum.Enum):
     """How the linear model is obtained."""
 
     AD = "ad"  #: Jacobian of the nonlinear model (casadi automatic differentiation)
-    ANALYTIC = "analytic"  #: spec §5 in numpy
+    ANALYTIC = "analytic"  #: docs/dynamics.md §5 in numpy
 
 
 class Formulation(enum.Enum):
-    """Which reference point the reduced equations use (spec §4)."""
+    """Which reference point the reduced equations use (docs/dynamics.md §4)."""
 
     EXACT = "exact"  #: translation eliminated exactly about the system centre of mass
     SMALL_MASS = "small_mass"  #: appendage masses small: everything about the bus CoM

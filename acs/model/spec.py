@@ -90,7 +90,7 @@ def skew(v: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True, kw_only=True)
 class NodalModes:
-    """Cantilever modes of an appendage at its nodes (spec §2, nodal model).
+    """Cantilever modes of an appendage at its nodes (docs/dynamics.md §2, nodal model).
 
     Attributes
     ----------
@@ -170,7 +170,7 @@ class NodalModes:
 
 @dataclass(frozen=True, kw_only=True)
 class InterfaceModes:
-    """Interface (effective-mass) description of an appendage (spec §2).
+    """Interface (effective-mass) description of an appendage (docs/dynamics.md §2).
 
     Enough for the linear model; the nonlinear model built from it drops the dependence
     of the appendage inertia on the modal coordinates (second-order invariants absent).
@@ -270,7 +270,7 @@ class AppendageKind(enum.Enum):
 
 @dataclass(frozen=True, kw_only=True)
 class Appendage:
-    """One flexible appendage, clamped or on a one-axis hinge (spec §1).
+    """One flexible appendage, clamped or on a one-axis hinge (docs/dynamics.md §1).
 
     Attributes
     ----------

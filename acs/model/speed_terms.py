@@ -1,4 +1,4 @@
-"""Velocity-dependent terms of the nonlinear equations in closed form (spec §4).
+"""Velocity-dependent terms of the nonlinear equations in closed form (docs/dynamics.md §4).
 
 :mod:`acs.model.nonlinear` writes ``M(s) u_dot = [-omega x p_w ; dT/ds] - (dM/dt) u + ...``.
 Differentiating the assembled ``M(s)`` (casadi ``gradient``/``jtimes``) costs about twice
@@ -59,7 +59,7 @@ def _mv(A: np.ndarray, x: ca.SX) -> ca.SX:
 
 
 def hinge_dcm(e: np.ndarray, C0: np.ndarray, phi: ca.SX) -> ca.SX:
-    """``C_BP(phi) = R(e, phi) C_b0`` (spec §1)."""
+    """``C_BP(phi) = R(e, phi) C_b0`` (docs/dynamics.md §1)."""
     E = ca.DM(skew(e))
     return (ca.DM.eye(3) + ca.sin(phi) * E + (1 - ca.cos(phi)) * (E @ E)) @ ca.DM(C0)
 

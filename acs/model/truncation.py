@@ -1,4 +1,4 @@
-"""Modal truncation per appendage (spec §5): by count, frequency cut-off, or cumulative
+"""Modal truncation per appendage (docs/dynamics.md §5): by count, frequency cut-off, or cumulative
 effective-mass fraction, with a report of what was kept and dropped.
 
 Modes are ranked by frequency; a rule keeps the lowest ``k`` of them. Effective masses are

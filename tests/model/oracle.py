@@ -1,8 +1,8 @@
 """Brute-force oracles for the plant tests (test-only code, independent formulations).
 
 ``kane_accelerations`` evaluates the equations of motion by Kane's method with the partial
-velocities of spec §3, summing over every node with no modal invariant, in the full speeds
-``(v, omega, phi_dot, q_dot)`` (translation *not* eliminated). It is the oracle of spec §7.4.
+velocities of dynamics.md §3, summing over every node with no modal invariant, in the full speeds
+``(v, omega, phi_dot, q_dot)`` (translation *not* eliminated). The oracle of dynamics.md §7.4.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The identities of spec §7 (test oracles of the plant). Tolerances stated per test."""
+"""The identities of docs/dynamics.md §7 (test oracles of the plant). Tolerances stated per test."""
 
 from __future__ import annotations
 

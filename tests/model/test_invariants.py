@@ -32,7 +32,7 @@ def _loop_invariants(modes):
 
 
 def test_vectorised_invariants_equal_node_loop():
-    """Definitions of spec §2 evaluated node by node; round-off tolerance 1e-12."""
+    """Definitions of docs/dynamics.md §2 evaluated node by node; round-off tolerance 1e-12."""
     modes = random_nodal(np.random.default_rng(7), 15, 4)
     inv = invariants_from_nodal(modes)
     I0, I1, I2, H1, P_r = _loop_invariants(modes)

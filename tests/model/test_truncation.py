@@ -1,4 +1,4 @@
-"""Modal truncation rules and reports (spec §5)."""
+"""Modal truncation rules and reports (docs/dynamics.md §5)."""
 
 from __future__ import annotations
 
