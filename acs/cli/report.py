@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from acs.cli.reviewing import compare_baseline, load_spec, review_spec
     from acs.io.review_file import baseline_path
     from acs.report import write_report
-    from acs.report.html import REQ_HEAD, disk_summary, disk_summary_line, requirement_rows
+    from acs.report.tables import REQ_HEAD, disk_summary, disk_summary_line, requirement_rows
 
     # Bad input first, before minutes of computation: every design must load.
     specs = [load_spec(p, need_requirements=True) for p in args.designs]

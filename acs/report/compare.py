@@ -11,7 +11,8 @@ from pathlib import Path
 from acs.analysis import LoopPoint
 from acs.analysis.time import unit_step
 from acs.plotting.compare import plot_bode_overlay, plot_step_overlay
-from acs.report.html import CSS, _table, fmt
+from acs.report.html import CSS, _table
+from acs.report.tables import fmt
 from acs.review.review import DesignReview
 
 DPI = 110

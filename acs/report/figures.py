@@ -24,7 +24,7 @@ from acs.plotting.frequency import (
 )
 from acs.plotting.poles import plot_pole_map, plot_root_locus
 from acs.plotting.time import plot_margin_sweep, plot_unit_step
-from acs.report.html import SWEEP_LIMITS
+from acs.report.tables import SWEEP_LIMITS
 from acs.review.requirements import dispersion_of
 from acs.review.review import DesignReview
 

@@ -1,5 +1,5 @@
 """The PDF of a design report (matplotlib only), A4 landscape: a summary page with the
-requirement table, then every table of the HTML page (:func:`acs.report.html.
+requirement table, then every table of the HTML page (:func:`acs.report.tables.
 report_tables`; long tables continue over pages, long cells wrapped), then one page per
 figure."""
 
@@ -13,7 +13,7 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from acs.report.figures import ReportFigure
-from acs.report.html import REQ_HEAD, Table, report_tables, requirement_rows
+from acs.report.tables import REQ_HEAD, Table, report_tables, requirement_rows
 from acs.review.review import DesignReview
 
 A4 = (11.69, 8.27)  # landscape, inches

@@ -17,7 +17,7 @@ from acs.cli.reviewing import review_spec
 from acs.io.design_file import load_design
 from acs.report import write_report
 from acs.report.figures import review_figures
-from acs.report.html import report_tables
+from acs.report.tables import report_tables
 from acs.review.review import ReviewSettings
 from tests.cli.test_review_cli import write
 from tests.plotting.figure_rules import check_readable

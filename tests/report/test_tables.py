@@ -6,14 +6,15 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-from acs.report.html import MARGIN_NOTE, _flexible, _peak_db
+from acs.report.tables import MARGIN_NOTE, flexible_tables, peak_db_text
 
 
 def test_low_frequency_unit_peak_is_said_so() -> None:
     # |T| -> 1 as omega -> 0 for a loop with integrators: 7.7e-15 dB is no peak
-    assert _peak_db(10 ** (7.7e-15 / 20), 6.4e-10 * 2 * math.pi).startswith("0 (no resonant peak")
+    text = peak_db_text(10 ** (7.7e-15 / 20), 6.4e-10 * 2 * math.pi)
+    assert text.startswith("0 (no resonant peak")
     # a real peak: 20 log10(1.5) = 3.522 dB at 1 Hz
-    assert _peak_db(1.5, 2 * math.pi) == "3.522 @ 1"
+    assert peak_db_text(1.5, 2 * math.pi) == "3.522 @ 1"
 
 
 def _mode(kind: str, att: float, peak: float):  # noqa: ANN202
@@ -30,7 +31,7 @@ def test_phase_stabilised_mode_has_no_negative_attenuation() -> None:
     review = SimpleNamespace(
         flexible={0.2: (_mode("gain", 8.0, -8.0), _mode("phase", -12.0, 12.0))}
     )
-    (t,) = _flexible(review)  # type: ignore[arg-type]
+    (t,) = flexible_tables(review)  # type: ignore[arg-type]
     col = t.head.index("attenuation dB")
     gain, phase = (r[col] for r in t.rows)
     assert gain == "8"

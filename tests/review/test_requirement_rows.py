@@ -160,7 +160,7 @@ def test_report_row_shows_the_binding_item_and_why() -> None:
     """The table printed by acs report (terminal), the HTML and the PDF share these rows."""
     from types import SimpleNamespace
 
-    from acs.report.html import REQ_HEAD, requirement_rows
+    from acs.report.tables import REQ_HEAD, requirement_rows
 
     res = _eval(_flex(), [GAIN, PHASE, PHASE_OK])
     ok = _eval(_flex(), [GAIN, PHASE_OK])
@@ -214,7 +214,7 @@ def test_margin_table_and_terminal_line_show_the_io_margin() -> None:
     from types import SimpleNamespace
 
     from acs.analysis import AnalysisSettings, analyse_loop
-    from acs.report.html import MARGIN_HEAD, disk_summary_line, fmt, margin_rows
+    from acs.report.tables import MARGIN_HEAD, disk_summary_line, fmt, margin_rows
     from tests.analysis.test_io_disk import _decoupled_loop
 
     a = analyse_loop(_decoupled_loop(), settings=AnalysisSettings(flexible=None))

@@ -14,7 +14,8 @@ from types import SimpleNamespace
 import pytest
 
 from acs.cli.main import main
-from acs.report.html import _flights, fmt, html_table
+from acs.report.html import html_table
+from acs.report.tables import flights_table, fmt
 from tests.verify.conftest import SEED_SAT
 from tests.verify.test_cli import scenario
 
@@ -69,7 +70,7 @@ def test_report_flight_table_shows_them_with_units(run) -> None:  # noqa: ANN001
             SimpleNamespace(scenario="bad", result=None, failure="boom"),
         ]
     )
-    html = html_table(_flights(review))  # type: ignore[arg-type]
+    html = html_table(flights_table(review))  # type: ignore[arg-type]
     head = re.findall(r"<th[^>]*>(.*?)</th>", html)
     for h in ("settling s (from start)", "tracking settling s (from end)", "overshoot %",
               "rise 10-90 % s", "peak time s"):  # fmt: skip
