@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from acs.errors import DataFileError, ModelError
-from acs.io.model_file import INTERFACE_KEYS
+from acs.io.modal_data import INTERFACE_KEYS
 from acs.model.spec import InterfaceModes
 
 
