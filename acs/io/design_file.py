@@ -39,15 +39,13 @@ from acs.design.spec import (
     NotchSpec,
     PdNotchSpec,
     PlantSpec,
-    Quantity,
-    Requirement,
     SamplingSpec,
 )
 from acs.errors import AcsInputError
 from acs.io.design_output import write_design_outputs
 from acs.io.design_table import DesignTable
 from acs.io.hardware_file import parse_actuators, parse_sensors
-from acs.io.requirement_file import parse_requirement
+from acs.io.requirement_file import parse_requirement, validate_requirements
 from acs.io.toml_schema import Table, show, type_name
 from acs.model.linearise import Reference
 from acs.model.plant import Truncation
@@ -60,8 +58,6 @@ __all__ = [
     "SCHEMA_VERSION",
     "load_design",
     "parse_design",
-    "MULTILOOP_QUANTITIES",
-    "PARAMETER_QUANTITIES",
     "validate_requirements",
     "write_design_outputs",
 ]
@@ -482,106 +478,6 @@ def _scenarios(t: DesignTable, base_dir: Path) -> tuple[Path, ...]:
     if not isinstance(v, list) or any(not isinstance(s, str) for s in v):
         raise t.error(f"{t.name('scenarios')} must be a list of file names, got {show(v)}")
     return tuple((Path(base_dir) / s).resolve() for s in v)
-
-
-_Q = Quantity
-#: Requirement parameters and the quantities whose evaluation reads them
-#: (:mod:`acs.review.requirements`); on any other quantity they would be silently ignored.
-PARAMETER_QUANTITIES: dict[str, tuple[Quantity, ...]] = {
-    "frequency_dispersion": (_Q.FLEXIBLE_ATTENUATION_DB,),
-    "stabilisation": (_Q.FLEXIBLE_ATTENUATION_DB,),
-    "phase_margin_deg": (_Q.FLEXIBLE_ATTENUATION_DB,),
-    "band_deg": (_Q.SETTLING_TIME_S, _Q.TRACKING_SETTLING_TIME_S),
-    "metric": (_Q.POINTING_ERROR_DEG,),
-    "signal": (_Q.POINTING_ERROR_DEG,),
-    "window_s": (_Q.POINTING_ERROR_DEG,),
-    "after_s": (_Q.POINTING_ERROR_DEG,),
-}
-#: The multiloop "loops" and the quantities that have a form there (``mimo``: multiloop
-#: disk margins at the plant input and ``1/max sigma(S)``; ``mimo_io``: the input-output disk
-#: margin); any other loop quantity has no such form and is refused there.
-MULTILOOP_QUANTITIES: dict[str, tuple[Quantity, ...]] = {
-    "mimo": (_Q.GAIN_MARGIN_DB, _Q.PHASE_MARGIN_DEG, _Q.MODULUS_MARGIN, _Q.DISK_MARGIN_DB),
-    "mimo_io": (_Q.GAIN_MARGIN_DB, _Q.DISK_MARGIN_DB, _Q.PHASE_MARGIN_DEG),
-}
-_CHANNELS = ("T_x", "T_y", "T_z")
-
-
-def validate_requirements(
-    reqs: tuple[Requirement, ...], *, where: str, actuators: ActuatorSet | None
-) -> None:
-    """Refuse every requirement the evaluation (:mod:`acs.review.requirements`) cannot
-    evaluate as written: the one validator of requirements, run when any command loads a
-    design file. Messages name the file, the requirement, the field and its value.
-
-    Rules: a parameter only on the quantities that read it (:data:`PARAMETER_QUANTITIES`);
-    ``mimo``/``mimo_io`` only for quantities with that form (:data:`MULTILOOP_QUANTITIES`),
-    ``mimo_io`` not ``over = "hinge_angles"``;
-    ``flexible_attenuation_db`` assesses every input channel together, so its ``loops`` (if
-    given) are ``T_x, T_y, T_z``; ``frequency_dispersion`` in ``[0, 1)``; ``band_deg`` and
-    ``window_s`` > 0; no pointing window with ``metric = "final"`` (the last sample);
-    ``momentum_peak_Nms`` needs reaction wheels when the design names its actuators.
-    """
-
-    def bad(r: Requirement, field: str, value: object, why: str) -> DesignError:
-        return DesignError(f"requirement {r.id!r}: {field} = {show(value)}: {why}", where=where)
-
-    for r in reqs:
-        q = r.quantity
-        for key, value in r.params.items():
-            owners = PARAMETER_QUANTITIES.get(key)
-            if owners is not None and q not in owners:
-                raise bad(
-                    r,
-                    key,
-                    value,
-                    f"does not apply to {q.key} (it applies to {', '.join(o.key for o in owners)})",
-                )
-        for loop, owners in MULTILOOP_QUANTITIES.items():
-            if loop in r.loops and q is not _Q.FLEXIBLE_ATTENUATION_DB and q not in owners:
-                raise bad(
-                    r,
-                    "loops",
-                    list(r.loops),
-                    f"{q.key} has no {loop!r} form (loop {loop!r} takes "
-                    f"{', '.join(o.key for o in owners)}); name the loops {', '.join(_CHANNELS)}",
-                )
-        if "mimo_io" in r.loops and r.params.get("over") == "hinge_angles":
-            raise bad(
-                r,
-                "over",
-                "hinge_angles",
-                "the hinge sweep analyses the plant input only: loop 'mimo_io' is evaluated at "
-                "the design point (drop over, or split the requirement)",
-            )
-        if q is _Q.FLEXIBLE_ATTENUATION_DB and sorted(r.loops) != sorted(_CHANNELS):
-            raise bad(
-                r,
-                "loops",
-                list(r.loops),
-                f"{q.key} assesses every kept mode on all input channels together; omit "
-                f"loops or give {', '.join(_CHANNELS)}",
-            )
-        d = r.params.get("frequency_dispersion")
-        if d is not None and not 0.0 <= float(d) < 1.0:
-            raise bad(r, "frequency_dispersion", d, "must be in [0, 1) (0.2 = +-20 %)")
-        for key in ("band_deg", "window_s"):
-            v = r.params.get(key)
-            if v is not None and not float(v) > 0.0:
-                raise bad(r, key, v, "must be > 0")
-        if r.params.get("metric") == "final":
-            for key in ("window_s", "after_s"):
-                if key in r.params:
-                    raise bad(
-                        r, key, r.params[key], "metric = 'final' reads the last sample: no window"
-                    )
-        if q is _Q.MOMENTUM_PEAK_NMS and actuators is not None and actuators.wheels is None:
-            raise bad(
-                r,
-                "quantity",
-                q.key,
-                "needs reaction wheels, but the design's [actuators] have none",
-            )
 
 
 #: Quantities a ``[check.tolerances]`` entry may name (those with a default tolerance).
