@@ -9,6 +9,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from acs.design.summary import design_summary, text_lines
+from acs.io.atomic import ResultSet
 from acs.io.review_file import write_json
 from acs.report.figures import review_figures
 from acs.report.html import render_html
@@ -39,31 +40,35 @@ def write_report(
     baseline: str | None = None,
 ) -> ReportFiles:
     """Write the report of ``review`` into ``out_dir`` (created; files of a previous report
-    of the same name are replaced)."""
+    of the same name are replaced). The page, the PDF, the JSON and the figures appear
+    together or not at all (:class:`acs.io.atomic.ResultSet`): an interrupted or failed
+    report leaves the previous one whole."""
     out_dir = Path(out_dir)
-    (out_dir / FIG_DIR).mkdir(parents=True, exist_ok=True)
     figs = review_figures(review)
-    paths = []
-    for f in figs:
-        p = out_dir / FIG_DIR / f"{f.name}.png"
-        f.figure.savefig(p, dpi=DPI)
-        paths.append(p)
-    generated = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    page = render_html(
-        review,
-        [(f"{FIG_DIR}/{f.name}.png", f.title, f.caption) for f in figs],
-        version=version,
-        inputs=inputs,
-        controller_text=text_lines(design_summary(review.design)),
-        comparison=comparison,
-        baseline=baseline,
-        generated=generated,
-    )
-    html_path = out_dir / "index.html"
-    html_path.write_text(page, encoding="utf-8")
-    pdf_path = write_pdf(out_dir / "report.pdf", review, figs)
-    doc = review_document(review, version=version, inputs=inputs, comparison=comparison)
-    json_path = write_json(out_dir / "margins.json", doc)
+    with ResultSet() as rs:
+        paths = []
+        for f in figs:
+            p = out_dir / FIG_DIR / f"{f.name}.png"
+            f.figure.savefig(rs.path(p), dpi=DPI)
+            paths.append(p)
+        generated = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+        page = render_html(
+            review,
+            [(f"{FIG_DIR}/{f.name}.png", f.title, f.caption) for f in figs],
+            version=version,
+            inputs=inputs,
+            controller_text=text_lines(design_summary(review.design)),
+            comparison=comparison,
+            baseline=baseline,
+            generated=generated,
+        )
+        html_path = out_dir / "index.html"
+        rs.path(html_path).write_text(page, encoding="utf-8")
+        pdf_path = out_dir / "report.pdf"
+        write_pdf(rs.path(pdf_path), review, figs)
+        doc = review_document(review, version=version, inputs=inputs, comparison=comparison)
+        json_path = out_dir / "margins.json"
+        write_json(rs.path(json_path), doc)
     return ReportFiles(html=html_path, pdf=pdf_path, json=json_path, figures=tuple(paths))
 
 
