@@ -270,7 +270,8 @@ def test_options_from_model_file_table():
 
 
 def test_units_are_required_or_read():
-    with pytest.raises(AcsInputError, match="state the unit system"):
+    # the message names the files it is about (issue 12, defect 11)
+    with pytest.raises(AcsInputError, match=r"beam_modes\.f06, .*beam_modes\.dat: state the unit"):
         import_nastran([BEAM / "beam_modes.f06", BEAM / "beam_modes.dat"])
     assert UnitSystem.IN_LBF_S.mass_kg == pytest.approx(175.1268352, rel=1e-9)
     assert UnitSystem.MM_T_S.mass_kg == 1000.0 and UnitSystem.MM_T_S.length_m == 1e-3

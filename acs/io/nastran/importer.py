@@ -111,7 +111,7 @@ def import_nastran(
     table = _first(r.eigenvalues.get(key) for r in _by_preference(results))
     vectors = _vectors(results, key)
     bulk = decks[0] if decks else _echo_bulk(f06s)
-    units = _units(options, bulk)
+    units = _units(options, bulk, paths)
     wtmass = _wtmass(options, bulk)
     gpwg = _mass_table(results, key)
     meff = _first(r.effective_mass.get(key) for r in _by_preference(results))
@@ -245,7 +245,9 @@ def _echo_bulk(f06s: list[SolverResults]) -> BulkModel | None:
     return None
 
 
-def _units(options: ImportOptions, bulk: BulkModel | None) -> UnitSystem:
+def _units(
+    options: ImportOptions, bulk: BulkModel | None, paths: Sequence[Path | str]
+) -> UnitSystem:
     param = bulk.param("UNITSYS") if bulk is not None else None
     if param is not None:
         found = UnitSystem.from_unitsys(param[0])
@@ -258,8 +260,9 @@ def _units(options: ImportOptions, bulk: BulkModel | None) -> UnitSystem:
                 )
             return found
     if options.units is None:
+        names = ", ".join(str(p) for p in paths)
         raise AcsInputError(
-            f"state the unit system of the Nastran files (units / --units: one of "
+            f"{names}: state the unit system of these Nastran files (units / --units: one of "
             f"{[u.value for u in UnitSystem]}); they carry no PARAM UNITSYS"
         )
     return options.units
