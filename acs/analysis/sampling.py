@@ -42,13 +42,23 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import scipy.linalg as sla
 
 from acs.analysis.freqresp import ComplexArray, FloatArray
 from acs.errors import AcsInputError
-from acs.verify.sampled import zoh_integrals
 
 #: delays within this many periods of a whole number of samples count as whole (float noise)
 WHOLE_SAMPLE_TOL = 1e-9
+
+
+def zoh_integrals(A: FloatArray, B: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
+    """``(e^{A s}, int_0^s e^{A r} dr B)``."""
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A * s
+    M[:n, n:] = B * s
+    E = sla.expm(M)
+    return E[:n, :n], E[:n, n:]
 
 
 def split_delay(delay: float, dt: float) -> tuple[int, float]:

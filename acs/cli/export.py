@@ -62,8 +62,8 @@ def run(args: argparse.Namespace) -> int:
 def _write_mpc_c(cd, name: str, out: Path, *, force: bool) -> list[Path]:  # noqa: ANN001
     """The MPC C library and OSQP's generated solver (:mod:`acs.export.mpc_code`)."""
     from acs.errors import AcsInputError
+    from acs.export.c_literals import c_identifier
     from acs.export.mpc_code import mpc_c_sources
-    from acs.io.export_file import c_identifier
 
     c = c_identifier(name).lower()
     mine = [out / f"{c}.c", out / f"{c}.h", out / "osqp"]

@@ -5,7 +5,7 @@ control and OSQP only when needed). Data flow: a :class:`DesignSpec` (from a des
 :mod:`acs.io.design_file`) and a spacecraft go into :func:`design`, which returns a
 :class:`ControllerDesign` with the discrete compensator (``compensator``, loop broken at the
 plant input) and fresh controller objects for simulation (``new_controller()``,
-:mod:`acs.verify.controller` interface).
+:mod:`acs.hardware.controller` interface).
 
 Modules: :mod:`~acs.design.filters` (notches, roll-off, Tustin with prewarping),
 :mod:`~acs.design.pid` (PD/PID, bandwidth helper), :mod:`~acs.design.placement` (automatic

@@ -60,10 +60,10 @@ from acs.design.spec import (
     MpcSpec,
     PdNotchSpec,
 )
+from acs.hardware.controller import DiscreteController, LinearController
 from acs.model.plant import linear_model
 from acs.model.spec import Spacecraft
 from acs.model.truncation import TruncationReport
-from acs.verify.controller import DiscreteController, LinearController
 
 FloatArray = NDArray[np.float64]
 
@@ -182,7 +182,7 @@ class ControllerDesign:
     def loop_delays(self) -> tuple[float, dict[str, float]]:
         """``(actuation delay s, {sensor: latency s})`` the design flies with: the
         computational delay, and the star tracker's latency on the attitude signals
-        ``theta_*`` (:class:`acs.verify.sensors.StarTracker`, as :mod:`acs.verify` flies it)."""
+        ``theta_*`` (:class:`acs.hardware.sensors.StarTracker`, as :mod:`acs.verify` flies it)."""
         sensors = self.spec.sensors
         st = None if sensors is None else sensors.star_tracker
         lat = 0.0 if st is None else float(st.latency)

@@ -1,7 +1,7 @@
 """What a design takes from the flight hardware (the verification engine's types).
 
 * **Body-torque bound** per bus axis: with reaction wheels the torque demand ``T`` is
-  allocated as ``tau = -A^+ T`` (:mod:`acs.verify.actuators`), so every demand in the box
+  allocated as ``tau = -A^+ T`` (:mod:`acs.hardware.actuators`), so every demand in the box
   ``|T_j| <= T_box`` stays within the wheel limit ``|tau_i| <= tau_max`` iff
   ``T_box = tau_max / max_i sum_j |A^+_ij|``; for ideal torque its clip level.
 * **Wheel-momentum capacity** per bus axis, the same way from the momentum limit minus the
@@ -22,8 +22,8 @@ from numpy.typing import NDArray
 from acs.design.errors import DesignError
 from acs.design.kalman import Gyro, Sensors, StarTracker
 from acs.design.plant import HingeDrive
-from acs.verify.actuators import ActuatorSet, IdealTorque, ReactionWheels
-from acs.verify.sensors import SensorSuite
+from acs.hardware.actuators import ActuatorSet, IdealTorque, ReactionWheels
+from acs.hardware.sensors import SensorSuite
 
 FloatArray = NDArray[np.float64]
 

@@ -54,7 +54,7 @@ from acs.design.mpc_qp import (
 from acs.design.mpc_update import QpUpdate
 from acs.design.plant import OMEGA, DesignPlant, SampledPlant
 from acs.design.riccati import dlqr
-from acs.verify.controller import (
+from acs.hardware.controller import (
     ALPHA_REF_NAMES,
     OMEGA_REF_NAMES,
     Command,
@@ -224,7 +224,7 @@ class MpcStepInfo:
 
 
 class MpcController(DiscreteController):
-    """The MPC as a controller of :mod:`acs.verify.controller` (module docstring).
+    """The MPC as a controller of :mod:`acs.hardware.controller` (module docstring).
 
     ``ss`` is ``None`` (the law is nonlinear); :attr:`linear_equivalent` is the
     unconstrained explicit law with the estimator, for linear analysis.

@@ -9,7 +9,7 @@ operating point) and
   integrator;
 * keeps the inputs the attitude controller deals with: the body torque ``T`` (command),
   the disturbance torque ``Td`` and the reference acceleration ``alpha_ref``;
-* exposes the measured signals of the controller interface (:mod:`acs.verify.controller`):
+* exposes the measured signals of the controller interface (:mod:`acs.hardware.controller`):
   ``theta_*`` (attitude error), ``omega_*`` (rate error) and ``<hinge>_phi``.
 
 Error coordinates. The controller sees the motion relative to the (possibly slewing)
@@ -42,11 +42,11 @@ import control as ct
 import numpy as np
 from numpy.typing import NDArray
 
+from acs.analysis.sampling import zoh_integrals
 from acs.design.errors import DesignError
 from acs.model.linear_analytic import SecondOrder
 from acs.model.linearise import LinearModel
 from acs.model.modes import SystemModes, system_modes
-from acs.verify.sampled import zoh_integrals
 
 FloatArray = NDArray[np.float64]
 

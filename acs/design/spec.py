@@ -23,12 +23,12 @@ from acs.design.kalman import ProcessNoise
 from acs.design.lqg import LqrWeights
 from acs.design.mpc import MpcSettings
 from acs.design.placement import NotchPolicy
+from acs.hardware.actuators import ActuatorSet
+from acs.hardware.controller import Controller
+from acs.hardware.sensors import SensorSuite
 from acs.model.linearise import Reference
 from acs.model.plant import Truncation
 from acs.model.spec import Spacecraft
-from acs.verify.actuators import ActuatorSet
-from acs.verify.controller import Controller
-from acs.verify.sensors import SensorSuite
 
 __all__ = [
     "CheckSpec",
@@ -261,7 +261,7 @@ class DesignSpec:
     """A whole design file (see ``docs/design.md``).
 
     ``actuators`` and ``sensors`` are the flight hardware in the verification engine's
-    types (:mod:`acs.verify.actuators`, :mod:`acs.verify.sensors`; ``None``: ideal torque,
+    types (:mod:`acs.hardware.actuators`, :mod:`acs.hardware.sensors`; ``None``: ideal torque,
     perfect sensors); the design derives from them its torque bound, hinge-drive loops and
     estimator noise (:mod:`acs.design.hardware`). The object also satisfies the
     verification engine's design contract (:class:`acs.verify.design_hook.VerificationDesign`):

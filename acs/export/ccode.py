@@ -1,6 +1,6 @@
 """C99 source of a linear discrete controller: one ``.c``, one ``.h``, no heap, no libraries.
 
-The generated library realises exactly what :class:`~acs.verify.controller.LinearController`
+The generated library realises exactly what :class:`~acs.hardware.controller.LinearController`
 flies (docs/flight-code.md)::
 
     u_k     = C x_k + D y_k            (C x and D y summed separately, then added)
@@ -25,8 +25,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from acs.errors import AcsInputError
+from acs.export.c_literals import c_array, c_double, c_identifier
 from acs.export.discrete import ControllerExport
-from acs.io.export_file import c_array, c_double, c_identifier
 
 FloatArray = NDArray[np.float64]
 

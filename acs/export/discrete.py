@@ -7,7 +7,7 @@ implement either and check one against the other.
 
 What ``acs verify`` flies (:meth:`ControllerDesign.new_controller`)
 -------------------------------------------------------------------
-* PD/PID + roll-off + notches and LQG: a :class:`~acs.verify.controller.LinearController`
+* PD/PID + roll-off + notches and LQG: a :class:`~acs.hardware.controller.LinearController`
   on :attr:`ControllerDesign.compensator`, i.e. at every sample ``t_k``::
 
       u_k     = C x_k + D y_k
@@ -80,7 +80,7 @@ _UNITS = (
 
 
 def signal_unit(name: str) -> str:
-    """SI unit of a controller-interface signal (:mod:`acs.verify.controller`)."""
+    """SI unit of a controller-interface signal (:mod:`acs.hardware.controller`)."""
     if name.endswith("_phi"):
         return "rad"
     if name.endswith("_M_e"):

@@ -27,7 +27,7 @@ import numpy as np
 from acs.design.mpc import MpcController, MpcDesign
 from acs.design.mpc_qp import CondensedQp
 from acs.errors import AcsInputError
-from acs.io.export_file import c_array, c_double, c_identifier
+from acs.export.c_literals import c_array, c_double, c_identifier
 
 __all__ = ["mpc_c_sources", "mpc_inputs"]
 

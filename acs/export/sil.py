@@ -1,7 +1,7 @@
 """Software in the loop: compile the generated C controller and fly it through ``ctypes``.
 
 :func:`c_controller` takes the controller ``acs verify`` would fly (a
-:class:`~acs.verify.controller.LinearController`, or an MPC: :func:`c_mpc_controller` with
+:class:`~acs.hardware.controller.LinearController`, or an MPC: :func:`c_mpc_controller` with
 :mod:`acs.export.mpc_code`), generates its C library (:mod:`acs.export.ccode`), compiles
 it with the system C compiler into a shared library and returns a :class:`CController`:
 the same signal binding as the Python controller, but every ``step`` is one call of the C
@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from acs.errors import AcsInputError
+from acs.export.c_literals import c_identifier
 from acs.export.ccode import linear_c_library
-from acs.io.export_file import c_identifier
-from acs.verify.controller import Command, DiscreteController, LinearController, Measurement
+from acs.hardware.controller import Command, DiscreteController, LinearController, Measurement
 
 __all__ = [
     "CFLAGS",

@@ -42,6 +42,8 @@ from acs.design.spec import (
     SamplingSpec,
 )
 from acs.errors import AcsInputError
+from acs.hardware.actuators import ActuatorSet
+from acs.hardware.sensors import SensorSuite
 from acs.io.design_output import write_design_outputs
 from acs.io.design_table import DesignTable
 from acs.io.hardware_file import parse_actuators, parse_sensors
@@ -51,8 +53,6 @@ from acs.model.linearise import Reference
 from acs.model.plant import Truncation
 from acs.model.truncation import TruncationRule
 from acs.review.baseline import DEFAULT_TOLERANCES
-from acs.verify.actuators import ActuatorSet
-from acs.verify.sensors import SensorSuite
 
 __all__ = [
     "SCHEMA_VERSION",

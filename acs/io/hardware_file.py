@@ -2,9 +2,9 @@
 
 :func:`parse_actuators` reads ``[actuators]`` (``torque = 'ideal' | 'wheels'``,
 ``[actuators.ideal]``, ``[actuators.wheels]``, ``[actuators.drive.<hinge>]``) into an
-:class:`acs.verify.actuators.ActuatorSet`; :func:`parse_sensors` reads ``[sensors]``
+:class:`acs.hardware.actuators.ActuatorSet`; :func:`parse_sensors` reads ``[sensors]``
 (``[sensors.star_tracker]``, ``[sensors.gyro]``, ``[sensors.encoder]``) into an
-:class:`acs.verify.sensors.SensorSuite`. Format: ``docs/verification.md``; units in the field
+:class:`acs.hardware.sensors.SensorSuite`. Format: ``docs/verification.md``; units in the field
 names are converted to SI. Errors are :class:`acs.errors.ModelError` from the
 :class:`~acs.io.toml_schema.Table` readers; the scenario and design loaders relocate them.
 """
@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from acs.io.toml_schema import MISSING, Table, show
-from acs.verify.actuators import (
+from acs.hardware.actuators import (
     ActuatorSet,
     IdealTorque,
     ReactionWheels,
     SolarArrayDrive,
     pyramid_axes,
 )
-from acs.verify.sensors import ARCSEC, Gyro, HingeEncoder, SensorSuite, StarTracker
+from acs.hardware.sensors import ARCSEC, Gyro, HingeEncoder, SensorSuite, StarTracker
+from acs.io.toml_schema import MISSING, Table, show
 
 __all__ = ["parse_actuators", "parse_sensors"]
 

@@ -14,7 +14,7 @@ from acs.io.design_table import DesignTable
 from acs.io.toml_schema import show, type_name
 
 if TYPE_CHECKING:
-    from acs.verify.actuators import ActuatorSet
+    from acs.hardware.actuators import ActuatorSet
 
 __all__ = [
     "MULTILOOP_QUANTITIES",

@@ -27,7 +27,7 @@ from acs.io.result_file import write_result
 from acs.io.scenario_keys import reject_renamed
 from acs.io.toml_schema import Table, show, type_name
 from acs.model.attitude import IDENTITY, from_rotvec, qmul
-from acs.verify.integrator import IntegrationMethod
+from acs.sim.integrator import IntegrationMethod
 from acs.verify.reference import (
     ConstantTorque,
     HarmonicTorque,

@@ -52,6 +52,7 @@ from acs.analysis.results import Result
 from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec, Quantity
 from acs.errors import AcsInputError
+from acs.hardware.actuators import ActuatorSet, IdealTorque
 from acs.model.attitude import IDENTITY, from_rotvec
 from acs.model.spec import Spacecraft
 from acs.review.requirements import (
@@ -61,7 +62,6 @@ from acs.review.requirements import (
     evaluate_loop_requirement,
     evaluate_scenario_requirement,
 )
-from acs.verify.actuators import ActuatorSet, IdealTorque
 from acs.verify.reference import HoldReference
 from acs.verify.result import SimulationResult
 from acs.verify.scenario import InitialConditions, Scenario

@@ -1,6 +1,6 @@
 """Exponential time-differencing Runge–Kutta integrators (ETDRK4, ETD2RK) for the flexible
 plant: the one ETD module (open-loop simulation, :mod:`acs.sim.open_loop`; the closed-loop
-interval integrator, :mod:`acs.verify.integrator`).
+interval integrator, :mod:`acs.sim.integrator`).
 
 Why not a general-purpose ODE solver: the stiffness of a flexible spacecraft is the linear
 modal stiffness (cantilever modes up to 100+ Hz), while the nonlinear terms (gyroscopic,

@@ -18,7 +18,7 @@ from acs.model.spec import FloatArray
 from acs.sim.budget import check_budget
 from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.sim.etd import RelinPolicy
-from acs.verify.integrator import IntervalIntegrator, Segment
+from acs.sim.integrator import IntervalIntegrator, Segment
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -157,7 +157,7 @@ def _inputs_per_step(run: OpenLoopRun, t0: float, h: float, n: int, nw: int) -> 
 
 
 def _engine(dyn: PlantDynamics, *, h: float, n_steps: int, compile: bool) -> IntervalIntegrator:
-    """The closed-loop engine's interval integrator (acs.verify.integrator) over
+    """The closed-loop engine's interval integrator (acs.sim.integrator) over
     ``n_steps`` steps of ``h``: the ETDRK4 matrices are its inputs (set once per
     relinearisation), the steps a ``mapaccum`` loop compiled to C with the right-hand side
     when a compiler is available (acs.sim.compile)."""

@@ -1,14 +1,14 @@
 """Closed-loop verification on the full nonlinear model (docs/verification.md).
 
-Light to import: designs use :mod:`acs.verify.controller` (the controller interface),
-:mod:`acs.verify.actuators` and :mod:`acs.verify.sensors` (hardware types) without loading the
+Light to import: designs use :mod:`acs.hardware.controller` (the controller interface),
+:mod:`acs.hardware.actuators` and :mod:`acs.hardware.sensors` (hardware types) without loading the
 simulator. The simulator and friends are imported on first use of these names:
 
 * :func:`simulate_closed_loop`, :class:`SimulationFailure` (:mod:`acs.verify.simulator`)
 * :class:`Scenario` (:mod:`acs.verify.scenario`), :class:`SimulationResult`
   (:mod:`acs.verify.result`)
 * :class:`Controller`, :class:`LinearController`, :class:`Measurement`, :class:`Command`,
-  :func:`discretise` (:mod:`acs.verify.controller`); :func:`pd_controller` (:mod:`acs.verify.pd`)
+  :func:`discretise` (:mod:`acs.hardware.controller`); :func:`pd_controller` (:mod:`acs.verify.pd`)
 * :func:`sample_plant`, :func:`closed_loop`, :func:`crossover` (:mod:`acs.verify.sampled`)
 """
 
@@ -21,13 +21,13 @@ _EXPORTS = {
     "SimulationFailure": "acs.verify.simulator",
     "Scenario": "acs.verify.scenario",
     "SimulationResult": "acs.verify.result",
-    "Controller": "acs.verify.controller",
-    "DiscreteController": "acs.verify.controller",
-    "LinearController": "acs.verify.controller",
-    "Measurement": "acs.verify.controller",
-    "Command": "acs.verify.controller",
-    "Discretisation": "acs.verify.controller",
-    "discretise": "acs.verify.controller",
+    "Controller": "acs.hardware.controller",
+    "DiscreteController": "acs.hardware.controller",
+    "LinearController": "acs.hardware.controller",
+    "Measurement": "acs.hardware.controller",
+    "Command": "acs.hardware.controller",
+    "Discretisation": "acs.hardware.controller",
+    "discretise": "acs.hardware.controller",
     "pd_controller": "acs.verify.pd",
     "sample_plant": "acs.verify.sampled",
     "closed_loop": "acs.verify.sampled",

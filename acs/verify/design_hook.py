@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Protocol
 
+from acs.hardware.actuators import ActuatorSet
+from acs.hardware.controller import Controller
+from acs.hardware.sensors import SensorSuite
 from acs.model.spec import Spacecraft
-from acs.verify.actuators import ActuatorSet
-from acs.verify.controller import Controller
-from acs.verify.sensors import SensorSuite
 
 
 class VerificationDesign(Protocol):

@@ -2,7 +2,7 @@
 
 The truth model is :class:`acs.model.nonlinear.NonlinearPlant` with every mode (and its
 reaction wheels, if any). Actuator dynamics that act continuously between controller samples
-are added around it (see :mod:`acs.verify.actuators`):
+are added around it (see :mod:`acs.hardware.actuators`):
 
 * wheel bearing friction, a function of the wheel speed ``Omega = h / J - a . omega``;
 * each hinge drive's inner loop, tracking a commanded angle ``phi_c`` that is carried as an
@@ -22,10 +22,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from acs.hardware.actuators import ActuatorSet
 from acs.model.attitude import FloatArray
 from acs.model.nonlinear import NonlinearPlant
 from acs.sim.dynamics import PlantDynamics
-from acs.verify.actuators import ActuatorSet
 
 
 @dataclass(frozen=True, kw_only=True)

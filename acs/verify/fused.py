@@ -1,6 +1,6 @@
 """The fused sample loop for linear controllers: no Python work per sample.
 
-For a :class:`~acs.verify.controller.LinearController` (PD, PD + filters, LQG: anything with
+For a :class:`~acs.hardware.controller.LinearController` (PD, PD + filters, LQG: anything with
 a discrete ``StateSpace`` and the stock ``step``), everything the per-sample loop of
 :mod:`acs.verify.simulator` does at a sample — star tracker (noise, output rate, latency by
 nlerp in the attitude history), gyro, encoder, the measurement vector, ``u = C x_c + D y``,
@@ -26,16 +26,17 @@ integrator steps.
 from __future__ import annotations
 
 import hashlib
-import pickle
 from collections.abc import Callable
 
 import casadi as ca
 import numpy as np
 
+from acs.hardware.actuators import ActuatorSet, IdealTorque
+from acs.hardware.controller import LinearController, command_names
+from acs.hardware.sensors import SensorModel
+from acs.keys import content_key
 from acs.model.attitude import FloatArray
-from acs.verify.actuators import ActuatorSet, IdealTorque
-from acs.verify.controller import LinearController, command_names
-from acs.verify.integrator import IntervalIntegrator
+from acs.sim.integrator import IntervalIntegrator
 from acs.verify.postprocess import (
     NONFINITE,
     RunRecord,
@@ -43,7 +44,6 @@ from acs.verify.postprocess import (
     loop_record,
     rate_message,
 )
-from acs.verify.sensors import SensorModel
 
 #: samples per casadi call
 CHUNK = 50
@@ -181,7 +181,7 @@ def fly_fused(
         plant,
         integ.function.name(),
         integ.compiled,
-        pickle.dumps(actuators),  # exact parameters (repr rounds)
+        content_key(actuators),  # exact parameters (repr rounds)
         (st is not None, gy is not None, enc is not None),
         (R, nc, C.shape[0], n_prev, CHUNK),
         tuple(meas_names),

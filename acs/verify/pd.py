@@ -13,7 +13,7 @@ import control as ct
 import numpy as np
 
 from acs.errors import AcsInputError
-from acs.verify.controller import (
+from acs.hardware.controller import (
     ALPHA_REF_NAMES,
     OMEGA_NAMES,
     THETA_NAMES,

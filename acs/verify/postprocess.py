@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from acs.hardware.actuators import ActuatorSet
 from acs.model.attitude import (
     FloatArray,
     from_dcm,
@@ -21,7 +22,6 @@ from acs.model.attitude import (
 )
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import NodalModes, Spacecraft
-from acs.verify.actuators import ActuatorSet
 from acs.verify.dynamics import ClosedLoopDynamics
 from acs.verify.metrics import compute_metrics
 from acs.verify.reference import SlewReference
@@ -39,7 +39,7 @@ def measurement_vector(
     phi_nom: FloatArray,
     h: FloatArray,
 ) -> FloatArray:
-    """The controller's signal vector (order of :func:`acs.verify.controller.measurement_names`).
+    """The controller's signal vector (order of :func:`acs.hardware.controller.measurement_names`).
 
     Scalar arithmetic: this runs once per sample.
     """

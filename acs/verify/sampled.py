@@ -21,20 +21,10 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
-import scipy.linalg as sla
 
+from acs.analysis.sampling import zoh_integrals
 from acs.errors import AcsInputError
 from acs.model.attitude import FloatArray
-
-
-def zoh_integrals(A: FloatArray, B: FloatArray, s: float) -> tuple[FloatArray, FloatArray]:
-    """``(e^{A s}, int_0^s e^{A r} dr B)``."""
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n] = A * s
-    M[:n, n:] = B * s
-    E = sla.expm(M)
-    return E[:n, :n], E[:n, n:]
 
 
 def sample_plant(

@@ -15,10 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from acs.errors import AcsInputError
+from acs.hardware.actuators import ActuatorSet
+from acs.hardware.sensors import SensorSuite
 from acs.model.attitude import FloatArray
 from acs.model.spec import Spacecraft
-from acs.verify.actuators import ActuatorSet
-from acs.verify.integrator import IntegrationMethod
+from acs.sim.integrator import IntegrationMethod
 from acs.verify.reference import (
     AttitudeReference,
     Disturbance,
@@ -26,7 +27,6 @@ from acs.verify.reference import (
     HoldReference,
     LvlhReference,
 )
-from acs.verify.sensors import SensorSuite
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -47,7 +47,7 @@ class InitialConditions:
 
 @dataclass(frozen=True, kw_only=True)
 class IntegratorSettings:
-    """Plant integration (:mod:`acs.verify.integrator`).
+    """Plant integration (:mod:`acs.sim.integrator`).
 
     ``max_step`` (s): ETDRK4 step bound (``None``: one step per controller sample; the
     interval is split where a fractional delay requires). Relinearise when a hinge angle moved
@@ -56,7 +56,7 @@ class IntegratorSettings:
     configuration, cached; faster for long runs). The run stops with
     :class:`~acs.verify.simulator.SimulationFailure` if the body rate exceeds ``rate_limit``.
 
-    ``method``: :class:`~acs.verify.integrator.IntegrationMethod` — ``ETDRK4`` (default),
+    ``method``: :class:`~acs.sim.integrator.IntegrationMethod` — ``ETDRK4`` (default),
     ``ETD2RK`` (half the cost per step, 2nd order in the nonlinear part), ``SOLVE_IVP`` (a
     reference for cross-checks and benchmarks, with ``scipy_method``, ``rtol``, ``atol``).
     """

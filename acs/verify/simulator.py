@@ -1,15 +1,15 @@
 """Closed-loop simulation on the full nonlinear model (every mode kept).
 
 :func:`simulate_closed_loop` flies a :class:`~acs.verify.scenario.Scenario` with a
-:class:`~acs.verify.controller.Controller`. At every sample ``t_k = k dt`` (``dt`` the
+:class:`~acs.hardware.controller.Controller`. At every sample ``t_k = k dt`` (``dt`` the
 controller's period):
 
 1. the sensors measure the true state (star tracker with latency and its own rate, gyro,
-   encoders; :mod:`acs.verify.sensors`);
+   encoders; :mod:`acs.hardware.sensors`);
 2. ``controller.step(measurement, t_k)`` returns the command;
 3. the actuators turn it into plant inputs (wheel allocation and limits, ideal torque);
 4. the plant is integrated to ``t_{k+1}`` in one casadi call
-   (:class:`~acs.verify.integrator.IntervalIntegrator`): the previous command is held for the
+   (:class:`~acs.sim.integrator.IntervalIntegrator`): the previous command is held for the
    computational delay ``delay * dt``, then the new one (zero-order hold), disturbance
    torques are sampled at the integrator-step midpoints, wheel friction and hinge-drive loops
    act continuously (:mod:`acs.verify.dynamics`).
@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import pickle
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,21 +32,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from acs.errors import AcsError, AcsInputError
+from acs.hardware.actuators import ActuatorSet, IdealTorque, ReactionWheels
+from acs.hardware.controller import (
+    Command,
+    Controller,
+    Measurement,
+    command_names,
+    measurement_names,
+)
+from acs.hardware.sensors import SensorModel, SensorSuite
+from acs.keys import content_key
 from acs.model.attitude import FloatArray, nlerp, qconj, qmul, rotate_inverse, to_rotvec
 from acs.model.nonlinear import Formulation, NonlinearPlant
 from acs.model.spec import Spacecraft
 from acs.sim.budget import check_budget
 from acs.sim.dynamics import PlantDynamics, plant_dynamics
-from acs.verify.actuators import ActuatorSet, IdealTorque, ReactionWheels
-from acs.verify.controller import Command, Controller, Measurement, command_names, measurement_names
-from acs.verify.dynamics import ClosedLoopDynamics
-from acs.verify.fused import fly_fused, fusable
-from acs.verify.integrator import (
+from acs.sim.integrator import (
     IntegrationMethod,
     IntervalIntegrator,
     SolveIvpIntegrator,
     interval_segments,
 )
+from acs.verify.dynamics import ClosedLoopDynamics
+from acs.verify.fused import fly_fused, fusable
 from acs.verify.postprocess import (
     NONFINITE,
     RunRecord,
@@ -60,7 +67,6 @@ from acs.verify.postprocess import (
 from acs.verify.reference import ReferenceSamples, SlewReference, disturbance_torque
 from acs.verify.result import SimulationResult
 from acs.verify.scenario import IntegratorSettings, Scenario, check_scenario
-from acs.verify.sensors import SensorModel, SensorSuite
 
 
 class SimulationFailure(AcsError):
@@ -155,7 +161,7 @@ def simulate_closed_loop(
     scenario
         Initial conditions, reference, hinge profiles, disturbances, duration, settings.
     controller
-        Any :class:`~acs.verify.controller.Controller`; its ``dt`` is the sample period.
+        Any :class:`~acs.hardware.controller.Controller`; its ``dt`` is the sample period.
     actuators, sensors
         Hardware; default: the scenario's, else ideal torque and perfect sensors.
     delay
@@ -228,7 +234,7 @@ def simulate_closed_loop(
             f_graph=cl.f_graph,
             compile=settings.compile,
             method=settings.method,
-            cache_key=(plant, pickle.dumps(actuators), segments, settings.method),
+            cache_key=(plant, content_key(actuators), segments, settings.method),
         )
     sched = _schedule(sc, scenario, integ, dt, tuple(PL.hinge_names[i] for i in AL.drive_hinges))
     x = _initial_state(plant, cl, scenario, sched, actuators)

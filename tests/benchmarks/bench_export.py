@@ -28,13 +28,13 @@ from pathlib import Path
 import numpy as np
 
 from acs.design.controller_design import design
+from acs.export.c_literals import c_array
 from acs.export.ccode import linear_c_library
 from acs.export.mpc_code import mpc_inputs
 from acs.export.sil import CFLAGS, c_controller, find_compiler
+from acs.hardware.controller import LinearController, Measurement
 from acs.io.design_file import load_design
-from acs.io.export_file import c_array
 from acs.io.model_file import load_model
-from acs.verify.controller import LinearController, Measurement
 
 ROOT = Path(__file__).resolve().parents[2]
 

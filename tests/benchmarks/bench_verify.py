@@ -10,7 +10,7 @@ then hold). Timed in the same run:
   C (cached build, timed separately), and the ETD2RK option (compiled); each the median
   wall time of ``--repeat`` runs (the machine is shared: medians, and the load is printed);
 * the reference loop: the same closed loop (same controller, sensors, allocation, friction
-  and drive loops: :class:`acs.verify.integrator.SolveIvpIntegrator`) with
+  and drive loops: :class:`acs.sim.integrator.SolveIvpIntegrator`) with
   ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6, atol 1e-9) per sample, over
   ``--ref-duration`` s (the cost per simulated second is steady: stiffness-limited steps),
   extrapolated to ``--duration`` unless ``--full-ref``;
@@ -33,7 +33,7 @@ import numpy as np
 
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario
-from acs.verify.integrator import IntegrationMethod
+from acs.sim.integrator import IntegrationMethod
 from acs.verify.pd import pd_controller
 from acs.verify.scenario import IntegratorSettings
 from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_loop

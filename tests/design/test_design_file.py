@@ -13,10 +13,10 @@ from acs.design.controller_design import design
 from acs.design.errors import DesignError
 from acs.design.spec import ControllerFamily, Quantity
 from acs.design.summary import design_summary, text_lines
+from acs.hardware.controller import Controller, LinearController
 from acs.io.design_file import load_design
 from acs.io.design_output import _jsonable
 from acs.io.model_file import load_model
-from acs.verify.controller import Controller, LinearController
 
 from .conftest import DESIGNS, MODELS
 

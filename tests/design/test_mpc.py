@@ -14,7 +14,7 @@ from acs.design.mpc import MpcController, MpcSettings, design_mpc
 from acs.design.mpc_qp import QpFormulation, StateBounds
 from acs.design.plant import sample
 from acs.errors import AcsInputError
-from acs.verify.controller import Measurement, measurement_names
+from acs.hardware.controller import Measurement, measurement_names
 
 DEG = math.pi / 180
 SENSORS = Sensors(

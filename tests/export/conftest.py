@@ -9,10 +9,10 @@ import numpy as np
 from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec
 from acs.export.discrete import ControllerExport, export_controller
+from acs.hardware.controller import LinearController, Measurement
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
 from acs.model.spec import Spacecraft
-from acs.verify.controller import LinearController, Measurement
 
 ROOT = Path(__file__).resolve().parents[2]
 DESIGNS = ROOT / "designs"

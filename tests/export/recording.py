@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from acs.hardware.controller import Command, LinearController, Measurement
 from acs.io.scenario_file import load_scenario
-from acs.verify.controller import Command, LinearController, Measurement
 from acs.verify.simulator import SimulationResult, simulate_closed_loop
 from tests.export.conftest import bundled
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.export.c_literals import c_array
 from acs.export.ccode import c_library, sections_c_library
 from acs.export.sil import CFLAGS, CController, c_controller, compile_shared, find_compiler
-from acs.io.export_file import c_array
 from tests.export.conftest import LINEAR, PD, bundled, excitation, python_commands
 from tests.export.recording import recorded
 

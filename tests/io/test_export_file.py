@@ -11,9 +11,9 @@ import pytest
 import scipy.io
 
 from acs.errors import AcsInputError
+from acs.export.c_literals import c_double
 from acs.export.sil import CFLAGS, find_compiler
 from acs.io.export_file import (
-    c_double,
     export_contents,
     header_text,
     json_text,

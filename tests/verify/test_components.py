@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 from acs.errors import AcsInputError
+from acs.hardware.actuators import ReactionWheels, pyramid_axes
+from acs.hardware.sensors import Gyro, SensorModel, SensorSuite, StarTracker
 from acs.model.attitude import from_rotvec, qconj, qmul, to_rotvec
 from acs.sim.etd import phi_functions, phi_functions_fast
-from acs.verify.actuators import ReactionWheels, pyramid_axes
-from acs.verify.integrator import interval_segments
+from acs.sim.integrator import interval_segments
 from acs.verify.metrics import pointing_stats
 from acs.verify.reference import HingeProfile, LvlhReference, SlewProfile, SlewReference
-from acs.verify.sensors import Gyro, SensorModel, SensorSuite, StarTracker
 
 
 def wheels(**kw) -> ReactionWheels:  # noqa: ANN003

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from acs.errors import AcsInputError
-from acs.verify.controller import (
+from acs.hardware.controller import (
     Command,
     Controller,
     Discretisation,

@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
+from acs.hardware.actuators import ActuatorSet, SolarArrayDrive
+from acs.hardware.sensors import SensorSuite, StarTracker
 from acs.io.scenario_file import load_scenario
 from acs.model.attitude import qconj, qmul, to_rotvec
-from acs.verify.actuators import ActuatorSet, SolarArrayDrive
-from acs.verify.sensors import SensorSuite, StarTracker
 from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_loop
 from tests.verify.conftest import SCENARIOS, pd
 

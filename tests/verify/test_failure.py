@@ -8,8 +8,8 @@ import time
 import numpy as np
 import pytest
 
+from acs.hardware.controller import Command, DiscreteController, Measurement
 from acs.model.attitude import IDENTITY, from_rotvec
-from acs.verify.controller import Command, DiscreteController, Measurement
 from acs.verify.reference import HoldReference
 from acs.verify.scenario import InitialConditions, Scenario
 from acs.verify.simulator import SimulationFailure, simulate_closed_loop

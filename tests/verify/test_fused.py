@@ -9,10 +9,10 @@ import control as ct
 import numpy as np
 import pytest
 
+from acs.hardware.actuators import ActuatorSet, IdealTorque
+from acs.hardware.controller import LinearController
 from acs.io.scenario_file import load_scenario
 from acs.model.attitude import IDENTITY, from_rotvec
-from acs.verify.actuators import ActuatorSet, IdealTorque
-from acs.verify.controller import LinearController
 from acs.verify.pd import pd_controller
 from acs.verify.reference import HoldReference
 from acs.verify.scenario import InitialConditions, IntegratorSettings, Scenario

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from acs.io.scenario_file import load_scenario
-from acs.verify.integrator import IntegrationMethod
+from acs.sim.integrator import IntegrationMethod
 from acs.verify.scenario import IntegratorSettings
 from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_loop
 from tests.verify.conftest import SCENARIOS, pd

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from acs.hardware.controller import OMEGA_NAMES, THETA_NAMES, TORQUE_NAMES
 from acs.model.attitude import IDENTITY, from_rotvec
-from acs.verify.controller import OMEGA_NAMES, THETA_NAMES, TORQUE_NAMES
 from acs.verify.reference import HoldReference
 from acs.verify.sampled import closed_loop, sample_plant
 from acs.verify.scenario import InitialConditions, Scenario

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from acs.errors import AcsInputError
-from acs.verify.controller import OMEGA_NAMES, THETA_NAMES, TORQUE_NAMES
+from acs.hardware.controller import OMEGA_NAMES, THETA_NAMES, TORQUE_NAMES
 from acs.verify.sampled import closed_loop, crossover, sample_plant
 from tests.verify.conftest import pd
 

@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from acs.hardware.actuators import ActuatorSet, IdealTorque, ReactionWheels, pyramid_axes
 from acs.model.attitude import IDENTITY, from_rotvec
-from acs.verify.actuators import ActuatorSet, IdealTorque, ReactionWheels, pyramid_axes
 from acs.verify.reference import ConstantTorque, HoldReference
 from acs.verify.scenario import Checks, InitialConditions, Scenario
 from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_loop

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from acs.errors import AcsInputError
+from acs.hardware.actuators import ReactionWheels
 from acs.io.scenario_file import ScenarioError, load_scenario, parse_scenario
-from acs.verify.actuators import ReactionWheels
 from acs.verify.reference import LvlhReference, SlewReference
 from acs.verify.scenario import Scenario
 from acs.verify.simulator import simulate_closed_loop
