@@ -111,6 +111,7 @@ def test_fresh_interpreter_api_path() -> None:
     assert out.strip() == "Spacecraft seed_sat"
 
 
+@pytest.mark.slow  # a whole review without flights: ~2 min
 def test_design_review_repr_is_the_verdict_per_requirement(seed) -> None:  # noqa: ANN001
     d, _ = seed
     r = d.review(fly=False)

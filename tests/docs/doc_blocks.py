@@ -40,6 +40,7 @@ SKIPPED_COMMANDS = {
     ".venv/bin/pip": "environment set-up, done by the test environment itself",
     ".venv/bin/python": "runs pytest: the test suite itself",
     "pytest": "runs pytest: the test suite itself (designs/ items equal acs check's)",
+    "dask": "starts a Dask scheduler or worker: a long-running service, not a step",
 }
 
 _FENCE = re.compile(r"^(\s*)```(.*)$")

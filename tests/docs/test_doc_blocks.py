@@ -30,12 +30,14 @@ from tests.docs.doc_blocks import (
 )
 
 ALL_BLOCKS = [b for page in PAGES for b in blocks(page)]
-LANGS = {"python", "sh", "toml", "json", "yaml", "text"}
+LANGS = {"python", "sh", "toml", "json", "yaml", "text", "c"}  # c: generated-code excerpts, not run
 
 #: Pages whose blocks take minutes (controller designs, flights, reports, margin sweeps).
 SLOW_PAGES = {
     "README.md",
     "analysis.md",
+    "campaigns.md",
+    "flight-code.md",
     "design.md",
     "review.md",
     "tutorial.md",
@@ -88,8 +90,14 @@ def _load_complete_toml(doc: dict, block: Block, tmp_path: Path) -> None:
     a fragment is only parsed."""
     if "schema_version" not in doc or "illustrative" in block.info:
         return  # a fragment, or a listing of every key of every kind (not one file)
+    text = block.text
     if "bus" in doc:
         kind = "model"
+    elif "sampler" in doc and "design" in doc:
+        kind = "campaign"
+        # the design is named relative to the campaign file (designs/campaigns/ in the repo)
+        design = (REPO / "designs" / "campaigns" / doc["design"]).resolve()
+        text = text.replace(f'"{doc["design"]}"', f'"{design.as_posix()}"', 1)
     elif "controller" in doc and "family" in doc.get("controller", {}):
         kind = "design"
     elif "name" in doc:
@@ -100,7 +108,7 @@ def _load_complete_toml(doc: dict, block: Block, tmp_path: Path) -> None:
         pytest.fail(f"{block.where()}: a complete file of no known kind")
     # Written to tmp_path; scenarios resolve nothing relative to their folder.
     path = tmp_path / f"{kind}.toml"
-    path.write_text(block.text, encoding="utf-8")
+    path.write_text(text, encoding="utf-8")
     from acs.io.model_file import load_model
 
     seed = load_model(REPO / "models" / "seed_sat.toml")
@@ -114,6 +122,10 @@ def _load_complete_toml(doc: dict, block: Block, tmp_path: Path) -> None:
         load_openloop(path).build(seed)  # build() checks [initial] against the model
     elif kind == "model":
         load_model(path)
+    elif kind == "campaign":
+        from acs.io.campaign_file import load_campaign
+
+        load_campaign(path)
     else:
         from acs.io.design_file import load_design
 
