@@ -27,10 +27,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from acs.errors import AcsInputError
+from acs.export.c_literals import c_array, c_double, c_identifier
 
 if TYPE_CHECKING:
-    from acs.export.c_literals import c_array, c_double, c_identifier
-from acs.export.discrete import ControllerExport
+    from acs.export.discrete import ControllerExport
 
 __all__ = [
     "FORMATS",
