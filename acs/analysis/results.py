@@ -112,8 +112,10 @@ class Result:
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         # Put the short repr in the class itself, so that @dataclass (applied after this
-        # hook) keeps it instead of generating a field-by-field dump.
-        cls.__repr__ = Result.__repr__  # type: ignore[method-assign]
+        # hook) keeps it instead of generating a field-by-field dump; a class that writes
+        # its own __repr__ keeps that.
+        if "__repr__" not in cls.__dict__:
+            cls.__repr__ = Result.__repr__  # type: ignore[method-assign]
 
     def headline(self) -> str:
         """One line naming the result (class and name, if any)."""
