@@ -118,26 +118,6 @@ class CController(LinearController):
     def state(self) -> np.ndarray:
         return np.array(self._cstate[: self._n], dtype=float)
 
-    def step(self, measurement: Measurement, t: float) -> Command:
-        if self._in_key is not measurement.names:
-            self.check_signals(
-                measurement.names,
-                ("T_x", "T_y", "T_z")
-                + tuple(
-                    f"{n[: -len('_phi')]}_M_e" for n in measurement.names if n.endswith("_phi")
-                ),
-            )
-        u = self.step_vector(measurement.y[self._in_idx])
-        torque = np.zeros(3)
-        for i, j in self._torque_rows:
-            torque[j] = u[i]
-        hinge = None
-        if self._hinge_rows:
-            hinge = np.zeros(len(self._hinges or ()))
-            for i, j in self._hinge_rows:
-                hinge[j] = u[i]
-        return Command(torque=torque, hinge_torque=hinge)
-
 
 def c_controller(
     controller: object, *, build_dir: Path | None = None, delay_s: float = 0.0

@@ -314,6 +314,13 @@ class LinearController(DiscreteController):
             if n.endswith("_M_e")
         ]
 
+    def step_vector(self, y: np.ndarray) -> np.ndarray:
+        """One sample of the compensator on its input vector: ``u = C x + D y``, then
+        ``x <- A x + B y`` (what :meth:`step` applies after ordering the measurement)."""
+        u = self._C @ self._x + self._D @ y
+        self._x = self._A @ self._x + self._B @ y
+        return u
+
     def step(self, measurement: Measurement, t: float) -> Command:
         if self._in_key is not measurement.names:
             self.check_signals(
@@ -323,9 +330,7 @@ class LinearController(DiscreteController):
                     f"{n[: -len('_phi')]}_M_e" for n in measurement.names if n.endswith("_phi")
                 ),
             )
-        y = measurement.y[self._in_idx]
-        u = self._C @ self._x + self._D @ y
-        self._x = self._A @ self._x + self._B @ y
+        u = self.step_vector(measurement.y[self._in_idx])
         torque = np.zeros(3)
         for i, j in self._torque_rows:
             torque[j] = u[i]

@@ -57,8 +57,12 @@ def fusable(controller: object, sens: SensorModel, integ: object, lat_idx: objec
     """Whether :func:`fly_fused` can run this configuration (module docstring)."""
     if not isinstance(integ, IntervalIntegrator):
         return False
-    if type(controller).step is not LinearController.step or not isinstance(
-        controller, LinearController
+    if not isinstance(controller, LinearController):
+        return False
+    kind = type(controller)  # a subclass that steps differently (e.g. the C twin) is flown as is
+    if (
+        kind.step is not LinearController.step
+        or kind.step_vector is not LinearController.step_vector
     ):
         return False
     enc = sens.suite.encoder
