@@ -67,7 +67,34 @@ def linear_c_library(
     dt: float,
     delay_s: float,
 ) -> dict[str, str]:
-    """``{"<p>.h": text, "<p>.c": text}`` of the controller (module docstring)."""
+    """C99 header and source of a discrete linear controller.
+
+    The step is ``u_k = C x_k + D y_k; x_{k+1} = A x_k + B y_k`` in double precision, the
+    matrices written as exact decimal literals (the module docstring gives the API).
+
+    Parameters
+    ----------
+    name : str
+        Controller name; its C identifier (lower case) prefixes every symbol and names
+        the files ``<p>.h`` and ``<p>.c``.
+    A, B, C, D : ndarray
+        The realisation, shapes ``(n, n), (n, p), (m, n), (m, p)``.
+    inputs, outputs : tuple of str
+        Names of the ``p`` measurements and ``m`` commands, in vector order.
+    dt, delay_s : float
+        Sample period and computational delay (s), written into the header as
+        ``<P>_DT_S`` and ``<P>_DELAY_S`` for the flight software's scheduler.
+
+    Returns
+    -------
+    dict of str to str
+        ``{"<p>.h": text, "<p>.c": text}``.
+
+    Raises
+    ------
+    AcsInputError
+        Inconsistent shapes or a non-finite matrix entry.
+    """
     A, B, C, D = (np.asarray(M, dtype=float) for M in (A, B, C, D))
     n, p, m = A.shape[0], len(inputs), len(outputs)
     if A.shape != (n, n) or B.shape != (n, p) or C.shape != (m, n) or D.shape != (m, p):

@@ -116,7 +116,7 @@ class StateSpaceData:
 
 @dataclass(frozen=True, kw_only=True)
 class PdData:
-    """PD/PID + filters (module docstring).
+    """Structured form of a PD/PID law with its roll-off and notch sections.
 
     Attributes
     ----------
@@ -141,7 +141,7 @@ class PdData:
 
 @dataclass(frozen=True, kw_only=True)
 class EstimatorData:
-    """Current-form Kalman estimator and the state-feedback gains (module docstring).
+    """Structured form of an LQG law: current-form Kalman estimator and state-feedback gains.
 
     ``S`` (n_plant, ne) selects the plant states of the estimate; ``Ku`` is (3, 0) without
     delay, ``KI`` (3, 0) without integral action.
@@ -204,7 +204,12 @@ class MpcData:
 
 @dataclass(frozen=True, kw_only=True)
 class ControllerExport:
-    """Everything a flight implementation of one design needs (module docstring)."""
+    """Everything a flight implementation of one design needs.
+
+    ``state_space`` is the realisation :mod:`acs.verify` flies (the unconstrained linear
+    equivalent for an MPC); exactly one of ``pd``, ``estimator`` and ``mpc`` holds the
+    structured form of the design's family.
+    """
 
     name: str
     family: str
@@ -290,7 +295,19 @@ def _ss(sys: Any) -> StateSpaceData:
 
 
 def export_controller(cd: ControllerDesign) -> ControllerExport:
-    """The flown discrete controller of ``cd`` and its structured form (module docstring)."""
+    """The flown discrete controller of ``cd`` and its structured form.
+
+    Parameters
+    ----------
+    cd : ControllerDesign
+        A designed controller (:func:`acs.design.controller_design`).
+
+    Returns
+    -------
+    ControllerExport
+        Its realisation, signals with units, sample period, delay and the structured
+        form of its family; no I/O.
+    """
     comp = cd.compensator
     inputs = tuple(Signal(name=n, unit=signal_unit(n)) for n in comp.input_labels)
     outputs = tuple(Signal(name=n, unit=signal_unit(n)) for n in comp.output_labels)

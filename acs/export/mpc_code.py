@@ -33,7 +33,11 @@ __all__ = ["mpc_c_sources", "mpc_inputs"]
 
 
 def mpc_inputs(design: MpcDesign) -> tuple[str, ...]:
-    """Names of the C step's input vector, in order (module docstring)."""
+    """Names of the C step's input vector, in order.
+
+    The estimator's measurements, then ``alpha_ref_{x,y,z}``, ``omega_ref_{x,y,z}`` and
+    one stored momentum ``wheel<i>_h`` per reaction wheel of the design.
+    """
     names = tuple(design.estimator.measurement_names)
     names += tuple(f"alpha_ref_{a}" for a in "xyz") + tuple(f"omega_ref_{a}" for a in "xyz")
     nw = 0 if design.wheel_axes is None else design.wheel_axes.shape[1]
@@ -41,8 +45,27 @@ def mpc_inputs(design: MpcDesign) -> tuple[str, ...]:
 
 
 def mpc_c_sources(design: MpcDesign, name: str, folder: Path) -> tuple[Path, ...]:
-    """Write the MPC library of ``design`` into ``folder`` (module docstring); returns the
-    ``.c`` files to compile (the OSQP ones included)."""
+    """Write the C library of an MPC design into a folder.
+
+    Parameters
+    ----------
+    design : MpcDesign
+        A condensed-formulation MPC design.
+    name : str
+        Controller name (its C identifier prefixes every symbol).
+    folder : Path
+        Build folder: OSQP's generated workspace goes into ``folder/osqp``.
+
+    Returns
+    -------
+    tuple of Path
+        The ``.c`` files to compile, OSQP's included.
+
+    Raises
+    ------
+    AcsInputError
+        The design uses the sparse formulation (no code generation for it).
+    """
     c = c_identifier(name).lower()
     ctrl = MpcController(design, name=c)
     qp = ctrl.qp

@@ -49,7 +49,7 @@ class NoCompiler(AcsInputError):
 
 
 def find_compiler() -> str | None:
-    """Path of the C compiler (module docstring), or ``None``."""
+    """Path of the C compiler: ``$CC`` if set, else ``cc`` or ``gcc`` on ``PATH``, or ``None``."""
     env = os.environ.get("CC")
     for cand in ([env] if env else []) + ["cc", "gcc"]:
         path = shutil.which(cand)
@@ -239,7 +239,12 @@ class CMpcController(DiscreteController):
 
 
 def c_mpc_controller(controller: object, *, build_dir: Path | None = None) -> CMpcController:
-    """The C twin of an :class:`~acs.design.mpc.MpcController` (module docstring)."""
+    """The C twin of an :class:`~acs.design.mpc.MpcController`.
+
+    Generates the MPC's C library (OSQP's code generation included), compiles it with
+    :data:`CFLAGS` into ``build_dir`` (a temporary folder when ``None``) and returns a
+    controller that steps the compiled code through ``ctypes``.
+    """
     design = controller.design  # type: ignore[attr-defined]
     name = c_identifier(controller.name).lower()  # type: ignore[attr-defined]
     if build_dir is not None:
