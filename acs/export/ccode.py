@@ -83,7 +83,7 @@ def linear_c_library(
         Names of the ``p`` measurements and ``m`` commands, in vector order.
     dt, delay_s : float
         Sample period and computational delay (s), written into the header as
-        ``<P>_DT_S`` and ``<P>_DELAY_S`` for the flight software's scheduler.
+        ``<P>_SAMPLE_TIME_S`` and ``<P>_DELAY_S`` for the flight software's scheduler.
 
     Returns
     -------
