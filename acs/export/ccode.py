@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from acs.errors import AcsInputError
 from acs.export.c_literals import c_array, c_double, c_identifier
-from acs.export.discrete import ControllerExport
+from acs.export.discrete import ControllerExport, PdData
 
 FloatArray = NDArray[np.float64]
 
@@ -232,20 +232,8 @@ def sections_c_library(export: ControllerExport) -> dict[str, str]:
     header = _header(c, P, n_states, inputs, tuple(s.name for s in export.outputs), export.dt,
                      export.delay_s)  # fmt: skip
     header = header.replace("u = C x + D y, x+ = A x + B y", "PD + J_dec + sections (DF2T)")
-    idx = {n: i for i, n in enumerate(inputs)}
-    for group in ("theta", "omega", "alpha_ref"):  # the C indexes each triple from its x
-        if f"{group}_x" in idx and [idx[f"{group}_{a}"] - idx[f"{group}_x"] for a in "xyz"] != [
-            0, 1, 2,
-        ]:  # fmt: skip
-            raise AcsInputError(f"design {export.name!r}: {group}_x..z are not consecutive inputs")
-    L = [f'#include "{c}.h"', ""]
-    consts = [("kp_", pd.kp), ("kd_", pd.kd), ("Jdec_", pd.J_dec)]
-    consts += [("ki_", pd.ki)] if pd.integral else []
-    consts += [("Jff_", pd.J_ff)] if "alpha_ref_x" in idx else []
-    for name, v in consts:
-        L += c_array(name, v)
-    for j, ax in enumerate("xyz"):
-        L += c_array(f"sos_{ax}_", pd.sos[j])
+    idx = _triple_indices(export.name, inputs)
+    L = [f'#include "{c}.h"', ""] + _sections_constants(pd, idx)
     L += [
         "",
         f"void {c}_init({c}_state *s)",
@@ -254,6 +242,42 @@ def sections_c_library(export: ControllerExport) -> dict[str, str]:
         f"    for (i = 0; i < {P}_N_STATES_ALLOC; ++i) s->x[i] = 0.0;",
         "}",
         "",
+    ]
+    L += _sections_step(c, P, pd, idx, export.dt)
+    if n_states == 0:
+        L += ["    (void)s;"]
+    L += ["}", ""]
+    return {f"{c}.h": header, f"{c}.c": "\n".join(L)}
+
+
+def _triple_indices(name: str, inputs: tuple[str, ...]) -> dict[str, int]:
+    """Index of each input; refuses ``theta/omega/alpha_ref`` triples that are not consecutive."""
+    idx = {n: i for i, n in enumerate(inputs)}
+    for group in ("theta", "omega", "alpha_ref"):  # the C indexes each triple from its x
+        if f"{group}_x" in idx and [idx[f"{group}_{a}"] - idx[f"{group}_x"] for a in "xyz"] != [
+            0, 1, 2,
+        ]:  # fmt: skip
+            raise AcsInputError(f"design {name!r}: {group}_x..z are not consecutive inputs")
+    return idx
+
+
+def _sections_constants(pd: PdData, idx: dict[str, int]) -> list[str]:
+    """The gains, decoupling/feedforward inertias and sections as C arrays."""
+    consts = [("kp_", pd.kp), ("kd_", pd.kd), ("Jdec_", pd.J_dec)]
+    consts += [("ki_", pd.ki)] if pd.integral else []
+    consts += [("Jff_", pd.J_ff)] if "alpha_ref_x" in idx else []
+    L: list[str] = []
+    for name, v in consts:
+        L += c_array(name, v)
+    for j, ax in enumerate("xyz"):
+        L += c_array(f"sos_{ax}_", pd.sos[j])
+    return L
+
+
+def _sections_step(c: str, P: str, pd: PdData, idx: dict[str, int], dt: float) -> list[str]:
+    """The body of ``<p>_sos_step`` up to its closing brace (exclusive)."""
+    n_sec = [int(s.shape[0]) for s in pd.sos]
+    L = [
         f"void {c}_step({c}_state *s, const double y[{P}_N_INPUTS], double u[{P}_N_OUTPUTS])",
         "{",
         "    double a[3], v, w, th, om;" if not any(n_sec) else "    double a[3], v, w, o, th, om;",
@@ -265,7 +289,7 @@ def sections_c_library(export: ControllerExport) -> dict[str, str]:
     ]
     zi = 2 * sum(n_sec)  # integrator states after the section states
     if pd.integral:
-        L += [f"        a[k] -= ki_[k] * (s->x[{zi} + k] + {c_double(0.5 * export.dt)} * th);"]
+        L += [f"        a[k] -= ki_[k] * (s->x[{zi} + k] + {c_double(0.5 * dt)} * th);"]
     L += ["    }"]
     off = 0
     for j, ax in enumerate("xyz"):
@@ -291,9 +315,6 @@ def sections_c_library(export: ControllerExport) -> dict[str, str]:
             ]
         off += 2 * n_sec[j]
     if pd.integral:
-        L += [f"    for (k = 0; k < 3; ++k) s->x[{zi} + k] += {c_double(export.dt)} * "
+        L += [f"    for (k = 0; k < 3; ++k) s->x[{zi} + k] += {c_double(dt)} * "
               f"y[{idx['theta_x']} + k];"]  # fmt: skip
-    if n_states == 0:
-        L += ["    (void)s;"]
-    L += ["}", ""]
-    return {f"{c}.h": header, f"{c}.c": "\n".join(L)}
+    return L
