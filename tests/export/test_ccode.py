@@ -120,3 +120,30 @@ def test_sections_c_equals_python_on_recorded_flight(name: str, tmp_path: Path) 
     # state space, rounding only (the sosfilt test's bound; measured below 1e-15)
     err = np.abs(Uc - U).max() / np.abs(U).max()
     assert err <= 1e-12, err
+
+
+@needs_cc
+def test_sections_c_with_integral_action_equals_python(tmp_path: Path) -> None:
+    """The PID branch of the sections C (integrator states after the sections) against the
+    flown Python controller of the same design with integral action (none is bundled)."""
+    import dataclasses
+
+    from acs.design.controller_design import design
+    from acs.export.discrete import export_controller
+
+    spec, sc, _, _ = bundled("seed_pd_notch")
+    pid = dataclasses.replace(spec.controller, integral_ratio=8.0)
+    cd = design(dataclasses.replace(spec, name="seed_pid", controller=pid), sc)
+    ex = export_controller(cd)
+    assert ex.pd is not None and ex.pd.integral and np.all(ex.pd.ki > 0)
+    lib = compile_shared(sections_c_library(ex), tmp_path, stem="sos_pid")
+    ctrl = cd.new_controller()
+    c = CController(cd.new_controller(), lib, symbol=f"{ex.name}_sos")
+    Y = excitation(2000, len(ctrl.input_names), seed=3)  # includes a step: the integrator ramps
+    U = python_commands(ctrl, Y)
+    c.reset()
+    Uc = np.array([c.step_vector(y) for y in Y])
+    # 1e-12 of the peak, as for the PD sections: two realisations of the same law, rounding
+    # only; the integrator adds one Tustin state per axis, summed the same way in both
+    err = np.abs(Uc - U).max() / np.abs(U).max()
+    assert err <= 1e-12, err
