@@ -34,7 +34,14 @@ def _num(x: float) -> float | None:
 
 
 def design_summary(d: ControllerDesign) -> dict[str, Any]:
-    """See the module docstring."""
+    """JSON-able summary of the designed controller ``d`` (plain data, no I/O).
+
+    Keys: ``design``, ``description``, ``family``, ``source``, ``model``,
+    ``operating_point``, ``sampling``, ``truncation``, ``plant`` (states and coupled
+    flexible modes), ``compensator``, ``closed_loop`` (poles on the truncated sampled
+    plant), ``losses`` (PBH), ``requirements``, ``scenarios``, ``warnings``, and one of
+    ``pd``/``lqg``/``mpc`` (the family's results); :func:`text_lines` renders it.
+    """
     spec = d.spec
     m = d.plant.modes
     flex = d.plant.flexible_modes()
@@ -197,12 +204,22 @@ def _mpc(d: ControllerDesign, det: MpcDesign) -> dict[str, Any]:
 
 def text_lines(s: dict[str, Any]) -> list[str]:
     """Terminal rendering of :func:`design_summary`."""
-    L = []
+    L = _plant_lines(s)
+    if "pd" in s:
+        L += _pd_lines(s["pd"])
+    for fam in ("lqg", "mpc"):
+        if fam in s:
+            L += _state_feedback_lines(fam, s[fam])
+    return L + _closing_lines(s)
+
+
+def _plant_lines(s: dict[str, Any]) -> list[str]:
+    """Design, sampling, truncation and the coupled flexible modes."""
     sm = s["sampling"]
-    L.append(
+    L = [
         f"{s['design']} ({s['family']}): {s['plant']['n_states']} plant states, "
         f"{sm['rate_hz']:g} Hz, delay {1e3 * sm['delay_s']:g} ms; model {s['model']}"
-    )
+    ]
     for r in s["truncation"]:
         n = len(r["kept"]) + len(r["dropped"])
         L.append(f"  {r['appendage']}: kept {len(r['kept'])}/{n} modes ({r['rule']})")
@@ -212,60 +229,69 @@ def text_lines(s: dict[str, Any]) -> list[str]:
         + ", ".join(f"{m['freq_hz']:.3f}" for m in fm)
         + (" ..." if len(s["plant"]["flexible_modes"]) > 8 else "")
     )
-    if "pd" in s:
-        pd = s["pd"]
-        for a in pd["axes"]:
-            L.append(
-                f"  axis {a['axis']}: w_n {a['bandwidth_hz']:.4f} Hz, zeta {a['zeta']:.2f}, "
-                f"crossover {a['crossover_hz']:.4f} Hz, rigid PM {a['rigid_phase_margin_deg']:.1f}"
-                f" deg, filters {a['filter_phase_at_crossover_deg']:+.1f} deg at crossover"
-            )
-            for f in a["filters"]:
-                if f["type"] == "notch":
-                    L.append(
-                        f"    notch {f['label']}: {f['freq_hz']:.4f} Hz, depth {f['depth_db']:.1f}"
-                        f" dB, Q {f['q']:.2f}, zeta_p {f['zeta_p']:.3f}, "
-                        f"{f['phase_at_crossover_deg']:+.2f} deg at crossover"
-                    )
-                else:
-                    L.append(f"    {f['label']}: {f['freq_hz']:.4f} Hz, zeta {f['zeta']:.3f}")
+    return L
+
+
+def _pd_lines(pd: dict[str, Any]) -> list[str]:
+    """Per-axis gains, filters, the gain matrices and the modes the filters act on."""
+    L = []
+    for a in pd["axes"]:
         L.append(
-            "  Kp [N m/rad] diag: "
-            + ", ".join(f"{pd['Kp_Nm_per_rad'][i][i]:.4g}" for i in range(3))
-            + "; Kd [N m s/rad] diag: "
-            + ", ".join(f"{pd['Kd_Nms_per_rad'][i][i]:.4g}" for i in range(3))
+            f"  axis {a['axis']}: w_n {a['bandwidth_hz']:.4f} Hz, zeta {a['zeta']:.2f}, "
+            f"crossover {a['crossover_hz']:.4f} Hz, rigid PM {a['rigid_phase_margin_deg']:.1f}"
+            f" deg, filters {a['filter_phase_at_crossover_deg']:+.1f} deg at crossover"
         )
-        for t in pd["modes"]:
-            if (t["peak_db_unfiltered"] or -math.inf) > -20:
+        for f in a["filters"]:
+            if f["type"] == "notch":
                 L.append(
-                    f"    mode {t['mode']} ({t['freq_hz']:.3f} Hz) axis {t['axis']}: peak "
-                    f"{t['peak_db_unfiltered']:+.1f} -> {t['peak_db']:+.1f} dB, {t['action']}"
-                )
-    for fam in ("lqg", "mpc"):
-        if fam in s:
-            f = s[fam]
-            if fam == "mpc":
-                L.append(
-                    f"  MPC: horizon {f['horizon']}, {f['formulation']} QP "
-                    f"({f['qp_variables']} variables, {f['qp_constraints']} constraints), |T| <= "
-                    + ", ".join(f"{v:.3g}" for v in f["torque_max_Nm"])
-                    + f" N m; explicit gain = LQR to {f['explicit_gain_vs_lqr_relative']:.1e}"
+                    f"    notch {f['label']}: {f['freq_hz']:.4f} Hz, depth {f['depth_db']:.1f}"
+                    f" dB, Q {f['q']:.2f}, zeta_p {f['zeta_p']:.3f}, "
+                    f"{f['phase_at_crossover_deg']:+.2f} deg at crossover"
                 )
             else:
-                L.append(
-                    f"  LQR: |K| = {f['K_norm']:.4g}, Riccati residual {f['riccati_residual']:.1e}"
-                )
-            L.append("    regulator poles (slowest): " + _poles(f["regulator_poles"][:4]))
-            e = f["estimator"]
-            L.append(
-                f"    estimator from {', '.join(e['measurements'])}; residual "
-                f"{e['riccati_residual']:.1e}; slowest poles " + _poles(e["poles"][:4])
-            )
-    cl = s["closed_loop"]
+                L.append(f"    {f['label']}: {f['freq_hz']:.4f} Hz, zeta {f['zeta']:.3f}")
     L.append(
+        "  Kp [N m/rad] diag: "
+        + ", ".join(f"{pd['Kp_Nm_per_rad'][i][i]:.4g}" for i in range(3))
+        + "; Kd [N m s/rad] diag: "
+        + ", ".join(f"{pd['Kd_Nms_per_rad'][i][i]:.4g}" for i in range(3))
+    )
+    for t in pd["modes"]:
+        if (t["peak_db_unfiltered"] or -math.inf) > -20:
+            L.append(
+                f"    mode {t['mode']} ({t['freq_hz']:.3f} Hz) axis {t['axis']}: peak "
+                f"{t['peak_db_unfiltered']:+.1f} -> {t['peak_db']:+.1f} dB, {t['action']}"
+            )
+    return L
+
+
+def _state_feedback_lines(fam: str, f: dict[str, Any]) -> list[str]:
+    """The LQR or MPC regulator and its estimator (``fam`` = ``"lqg"`` or ``"mpc"``)."""
+    if fam == "mpc":
+        L = [
+            f"  MPC: horizon {f['horizon']}, {f['formulation']} QP "
+            f"({f['qp_variables']} variables, {f['qp_constraints']} constraints), |T| <= "
+            + ", ".join(f"{v:.3g}" for v in f["torque_max_Nm"])
+            + f" N m; explicit gain = LQR to {f['explicit_gain_vs_lqr_relative']:.1e}"
+        ]
+    else:
+        L = [f"  LQR: |K| = {f['K_norm']:.4g}, Riccati residual {f['riccati_residual']:.1e}"]
+    L.append("    regulator poles (slowest): " + _poles(f["regulator_poles"][:4]))
+    e = f["estimator"]
+    L.append(
+        f"    estimator from {', '.join(e['measurements'])}; residual "
+        f"{e['riccati_residual']:.1e}; slowest poles " + _poles(e["poles"][:4])
+    )
+    return L
+
+
+def _closing_lines(s: dict[str, Any]) -> list[str]:
+    """Closed-loop stability, losses, requirement/scenario counts and warnings."""
+    cl = s["closed_loop"]
+    L = [
         f"  closed loop (truncated, sampled): {'stable' if cl['stable'] else 'UNSTABLE'},"
         f" max |z| = {cl['max_abs_z']:.6f}; slowest: " + _poles(cl["poles"][:4])
-    )
+    ]
     for loss in s["losses"]:
         L.append(f"  note: {loss['text']}")
     L.append(
