@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -365,7 +366,13 @@ def place_notches(
     crossover_hz: float,
     policy: NotchPolicy,
 ) -> NotchPlacement:
-    """Add notches to the ``base`` chains (e.g. the roll-off) per the module docstring."""
+    """Add notches to the ``base`` chains (e.g. the roll-off), greedily, worst peak first.
+
+    Each round picks the eligible (mode, axis) with the highest dispersed loop peak above
+    ``-margin_db``, sizes a notch over its dispersion band (:func:`_sized_notch`) and adds it
+    to that axis's chain; the treatment of every mode is then tabulated (the module
+    docstring gives the rule and its bounds).
+    """
     m = plant.modes
     u = policy.uncertainty
     nyq = 0.5 / dt
@@ -373,7 +380,6 @@ def place_notches(
     factors = np.linspace(1 - u, 1 + u, _N_CASES) if u > 0 else np.array([1.0])
     chains = list(base)
     flex = plant.flexible_modes()
-    r = 0.0 if math.isinf(policy.depth_db) else 10.0 ** (-policy.depth_db / 20.0)
 
     def eligible(k: int, axis: int) -> bool:
         f = m.freq_hz[k]
@@ -392,50 +398,30 @@ def place_notches(
     lag_left = [policy.max_phase_cost_deg] * 3
     edges = np.array([1 - u, 1 + u]) if u > 0 else np.array([0.98, 1.02])
     for _ in range(3 * policy.max_notches):
-        worst, pick = -math.inf, None
-        for axis in range(3):
-            if len(placed[axis]) >= policy.max_notches:
-                continue
-            for k in flex:
-                if k in tried[axis] or not eligible(k, axis):
-                    continue
-                pk = peak(k, axis, factors)
-                if pk + policy.margin_db > 0 and pk > worst:
-                    worst, pick = pk, (k, axis)
+        candidates = [
+            (axis, k)
+            for axis in range(3)
+            if len(placed[axis]) < policy.max_notches
+            for k in flex
+            if k not in tried[axis] and eligible(k, axis)
+        ]
+        pick = _worst_candidate(candidates, lambda k, axis: peak(k, axis, factors), policy)
         if pick is None:
             break
         k, axis = pick
         tried[axis].append(k)
         need = max(peak(k, axis, edges[:1]), peak(k, axis, edges[1:])) + policy.margin_db + 1.0
-        f = float(m.freq_hz[k])
-        notch = Notch.for_band(
-            f * edges[0],
-            f * edges[1],
-            depth_db=policy.depth_db,
-            edge_attenuation_db=min(max(need, 1.0), policy.depth_db - 1.0),
+        band = (float(m.freq_hz[k] * edges[0]), float(m.freq_hz[k] * edges[1]))
+        fitted, was_bounded = _sized_notch(
+            band, need, lag_left[axis], policy=policy, crossover_hz=crossover_hz, dt=dt,
             label=_label(k),
-        )
-        lo, hi = bounded_zeta_p(
-            notch.freq_hz,
-            r,
-            crossover_hz=crossover_hz,
-            dt=dt,
-            min_q=policy.min_q,
-            max_q=policy.max_q,
-            max_lag_deg=lag_left[axis],
-        )
-        if notch.zeta_p > hi or hi < lo:
-            narrow = _with_zeta_p(notch, hi, r) if hi >= lo else None
-            edge_db = -20 * math.log10(abs(complex(narrow.response(f * edges[0])))) if narrow else 0
-            kept = narrow if narrow is not None and edge_db >= 1.0 else None
-            bounded[(k, axis)] = kept
-            if kept is None:
-                continue
-            notch = kept
-        elif notch.zeta_p < lo:
-            notch = _with_zeta_p(notch, lo, r)
-        lag_left[axis] -= notch_lag_deg(notch, crossover_hz, dt)
-        chains[axis] = FilterChain(sections=chains[axis].sections + (notch,))
+        )  # fmt: skip
+        if was_bounded:
+            bounded[(k, axis)] = fitted
+        if fitted is None:
+            continue
+        lag_left[axis] -= notch_lag_deg(fitted, crossover_hz, dt)
+        chains[axis] = FilterChain(sections=chains[axis].sections + (fitted,))
         placed[axis].append(k)
     treatments, warnings = _treatments(
         plant, loop, policy, tuple(chains), factors, crossover_hz, placed, bounded
@@ -446,6 +432,62 @@ def place_notches(
         policy=policy,
         warnings=warnings,
     )
+
+
+def _worst_candidate(
+    candidates: list[tuple[int, int]], peak: Callable[[int, int], float], policy: NotchPolicy
+) -> tuple[int, int] | None:
+    """``(mode, axis)`` of the highest peak above ``-margin_db`` (first of equals), or ``None``."""
+    worst, pick = -math.inf, None
+    for axis, k in candidates:
+        pk = peak(k, axis)
+        if pk + policy.margin_db > 0 and pk > worst:
+            worst, pick = pk, (k, axis)
+    return pick
+
+
+def _sized_notch(
+    band: tuple[float, float],
+    need_db: float,
+    lag_left_deg: float,
+    *,
+    policy: NotchPolicy,
+    crossover_hz: float,
+    dt: float,
+    label: str,
+) -> tuple[Notch | None, bool]:
+    """The notch over ``band`` (Hz) attenuating its edges by ``need_db``, within the bounds.
+
+    The pole damping is kept inside the Q bounds and the phase lag left at crossover
+    (:func:`bounded_zeta_p`). Returns ``(notch, bounded)``: ``bounded`` when the upper bound
+    narrowed the notch (or no damping satisfies both bounds); the narrowed notch is dropped
+    (``None``) unless it still attenuates the lower band edge by at least 1 dB.
+    """
+    r = 0.0 if math.isinf(policy.depth_db) else 10.0 ** (-policy.depth_db / 20.0)
+    notch = Notch.for_band(
+        band[0],
+        band[1],
+        depth_db=policy.depth_db,
+        edge_attenuation_db=min(max(need_db, 1.0), policy.depth_db - 1.0),
+        label=label,
+    )
+    lo, hi = bounded_zeta_p(
+        notch.freq_hz,
+        r,
+        crossover_hz=crossover_hz,
+        dt=dt,
+        min_q=policy.min_q,
+        max_q=policy.max_q,
+        max_lag_deg=lag_left_deg,
+    )
+    band_low_hz = band[0]
+    if notch.zeta_p > hi or hi < lo:
+        narrow = _with_zeta_p(notch, hi, r) if hi >= lo else None
+        edge_db = -20 * math.log10(abs(complex(narrow.response(band_low_hz)))) if narrow else 0
+        return (narrow if narrow is not None and edge_db >= 1.0 else None), True
+    if notch.zeta_p < lo:
+        return _with_zeta_p(notch, lo, r), False
+    return notch, False
 
 
 def _with_zeta_p(notch: Notch, zeta_p: float, r: float) -> Notch:
