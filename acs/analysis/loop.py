@@ -81,6 +81,109 @@ class Stability(Result):
     delay_model: str
 
 
+def _loop_signals(
+    plant: ct.StateSpace,
+    controller: ct.StateSpace,
+    actuators: tuple[str, ...] | None,
+    sensors: tuple[str, ...] | None,
+    name: str,
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The loop's actuator and sensor names, checked against both systems' signals."""
+    if not isinstance(plant, ct.StateSpace) or not isinstance(controller, ct.StateSpace):
+        raise AcsInputError(
+            "plant and controller must be control.StateSpace objects, got "
+            f"{type(plant).__name__} and {type(controller).__name__}"
+        )
+    actuators = tuple(actuators or controller.output_labels)
+    sensors = tuple(sensors or controller.input_labels)
+    if len(actuators) != controller.noutputs or len(sensors) != controller.ninputs:
+        raise AcsInputError(
+            f"controller {controller.name!r} has {controller.ninputs} inputs and "
+            f"{controller.noutputs} outputs, got sensors {list(sensors)} and actuators "
+            f"{list(actuators)}"
+        )
+    for kind, names, have in (
+        ("input", actuators, plant.input_labels),
+        ("output", sensors, plant.output_labels),
+    ):
+        missing = [n for n in names if n not in have]
+        if missing:
+            raise AcsInputError(
+                f"loop {name!r}: plant {plant.name!r} has no {kind} {missing[0]!r} "
+                f"(controller {controller.name!r} uses {list(names)}); plant {kind}s: "
+                f"{list(have)}"
+            )
+    return actuators, sensors
+
+
+def _checked_delays(
+    name: str,
+    delay: float,
+    sensor_delays: Mapping[str, float] | None,
+    sensors: tuple[str, ...],
+    pade_order: int,
+) -> dict[str, float]:
+    """The per-sensor latencies, after checking them, the loop delay and the Pade order."""
+    if not np.isfinite(delay) or delay < 0.0:
+        raise AcsInputError(f"loop {name!r}: delay must be >= 0 s, got {delay}")
+    lat = dict(sensor_delays or {})
+    for k, v in lat.items():
+        if k not in sensors:
+            raise AcsInputError(
+                f"loop {name!r}: sensor delay for {k!r}, which is not a loop sensor; "
+                f"sensors: {list(sensors)}"
+            )
+        if not np.isfinite(float(v)) or float(v) < 0.0:
+            raise AcsInputError(f"loop {name!r}: sensor delay of {k!r} must be >= 0 s, got {v}")
+    if int(pade_order) < 1:
+        raise AcsInputError(f"loop {name!r}: pade_order must be >= 1, got {pade_order}")
+    return lat
+
+
+def _check_timebases(name: str, dt_p: float, dt_k: float) -> None:
+    """A discrete plant needs a discrete controller of the same period."""
+    if dt_p and not dt_k:
+        raise AcsInputError(
+            f"loop {name!r}: discrete plant (dt = {dt_p} s) with a continuous controller; "
+            "discretise the controller first"
+        )
+    if dt_p and dt_k and abs(dt_p - dt_k) > 1e-12 * dt_k:
+        raise AcsInputError(
+            f"loop {name!r}: plant period {dt_p} s differs from controller period {dt_k} s"
+        )
+
+
+def _sampled_with_delays(
+    P: ct.StateSpace, dt: float, delay: float, sensor_delays: tuple[float, ...]
+) -> ct.StateSpace:
+    """The ZOH image of the continuous ``P`` at period ``dt``, delays as extra states."""
+    actuators, sensors = tuple(P.input_labels), tuple(P.output_labels)
+    A, B, C, D = _matrices(P)
+    Ad, Bd, Cd, Dd, names = sample_with_delays(
+        A,
+        B,
+        C,
+        D,
+        dt,
+        input_delay=delay,
+        output_delays=sensor_delays,
+        input_names=actuators,
+        output_names=sensors,
+        state_names=P.state_labels if P.nstates else (),
+    )
+    return ct.ss(
+        Ad,
+        Bd,
+        Cd,
+        Dd,
+        dt,
+        inputs=list(actuators),
+        outputs=list(sensors),
+        states=list(names) if names else None,
+        name=f"{P.name}_sampled",
+    )
+
+
 def _timebase(sys: ct.StateSpace) -> float:
     if sys.dt is True:
         raise AcsInputError(f"system {sys.name!r} is discrete with an unspecified sample period")
@@ -149,57 +252,14 @@ class FeedbackLoop:
         pade_order: int = 8,
         name: str = "loop",
     ) -> None:
-        if not isinstance(plant, ct.StateSpace) or not isinstance(controller, ct.StateSpace):
-            raise AcsInputError(
-                "plant and controller must be control.StateSpace objects, got "
-                f"{type(plant).__name__} and {type(controller).__name__}"
-            )
-        actuators = tuple(actuators or controller.output_labels)
-        sensors = tuple(sensors or controller.input_labels)
-        if len(actuators) != controller.noutputs or len(sensors) != controller.ninputs:
-            raise AcsInputError(
-                f"controller {controller.name!r} has {controller.ninputs} inputs and "
-                f"{controller.noutputs} outputs, got sensors {list(sensors)} and actuators "
-                f"{list(actuators)}"
-            )
-        for kind, names, have in (
-            ("input", actuators, plant.input_labels),
-            ("output", sensors, plant.output_labels),
-        ):
-            missing = [n for n in names if n not in have]
-            if missing:
-                raise AcsInputError(
-                    f"loop {name!r}: plant {plant.name!r} has no {kind} {missing[0]!r} "
-                    f"(controller {controller.name!r} uses {list(names)}); plant {kind}s: "
-                    f"{list(have)}"
-                )
+        actuators, sensors = _loop_signals(plant, controller, actuators, sensors, name)
         delay = float(delay)
-        if not np.isfinite(delay) or delay < 0.0:
-            raise AcsInputError(f"loop {name!r}: delay must be >= 0 s, got {delay}")
-        lat = dict(sensor_delays or {})
-        for k, v in lat.items():
-            if k not in sensors:
-                raise AcsInputError(
-                    f"loop {name!r}: sensor delay for {k!r}, which is not a loop sensor; "
-                    f"sensors: {list(sensors)}"
-                )
-            if not np.isfinite(float(v)) or float(v) < 0.0:
-                raise AcsInputError(f"loop {name!r}: sensor delay of {k!r} must be >= 0 s, got {v}")
-        if int(pade_order) < 1:
-            raise AcsInputError(f"loop {name!r}: pade_order must be >= 1, got {pade_order}")
+        lat = _checked_delays(name, delay, sensor_delays, sensors, pade_order)
         dt_p, dt_k = _timebase(plant), _timebase(controller)
+        _check_timebases(name, dt_p, dt_k)
         P = select_channels(plant, actuators, sensors)
         self.sampling = "none"
         self.continuous: ct.StateSpace | None = None if dt_p else P
-        if dt_p and not dt_k:
-            raise AcsInputError(
-                f"loop {name!r}: discrete plant (dt = {dt_p} s) with a continuous controller; "
-                "discretise the controller first"
-            )
-        if dt_p and dt_k and abs(dt_p - dt_k) > 1e-12 * dt_k:
-            raise AcsInputError(
-                f"loop {name!r}: plant period {dt_p} s differs from controller period {dt_k} s"
-            )
         self.dt = dt_k or dt_p
         self.sensor_delays = tuple(float(lat.get(n, 0.0)) for n in sensors)
         self.mode_shares = tuple((float(w), float(a), float(b)) for w, a, b in mode_shares)
@@ -214,30 +274,7 @@ class FeedbackLoop:
                     )
         self.embedded_delays = bool(dt_k and not dt_p)
         if self.embedded_delays:
-            A, B, C, D = _matrices(P)
-            Ad, Bd, Cd, Dd, names = sample_with_delays(
-                A,
-                B,
-                C,
-                D,
-                dt_k,
-                input_delay=delay,
-                output_delays=self.sensor_delays,
-                input_names=actuators,
-                output_names=sensors,
-                state_names=P.state_labels if P.nstates else (),
-            )
-            P = ct.ss(
-                Ad,
-                Bd,
-                Cd,
-                Dd,
-                dt_k,
-                inputs=list(actuators),
-                outputs=list(sensors),
-                states=list(names) if names else None,
-                name=f"{P.name}_sampled",
-            )
+            P = _sampled_with_delays(P, dt_k, delay, self.sensor_delays)
             self.sampling = "zoh"
         self.name = name
         self.plant = P
