@@ -40,6 +40,7 @@ References
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
@@ -106,8 +107,11 @@ def sample_with_delays(
     output_names: Sequence[str] = (),
     state_names: Sequence[str] = (),
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, tuple[str, ...]]:
-    """Exact discrete realisation of a continuous plant under ZOH and delays (module
-    docstring). Returns ``(Ad, Bd, Cd, Dd, state_names)``.
+    """Exact discrete realisation of a continuous plant under ZOH and delays.
+
+    The actuation delay ``input_delay`` and the per-sensor ``output_delays`` (s, any
+    non-negative values, not only multiples of ``dt``) become extra states; the module
+    docstring derives the rows. Returns ``(Ad, Bd, Cd, Dd, state_names)``.
 
     States, in order: the plant state ``x_k``; the commands in flight ``u_{k-1} ..
     u_{k-M_a-1}`` (``<input>_sent<j>``, only as many as the actuation delay needs); per
@@ -125,88 +129,129 @@ def sample_with_delays(
     ins = list(input_names) or [f"u{j}" for j in range(nu)]
     outs = list(output_names) or [f"y{i}" for i in range(ny)]
     xs = list(state_names) or [f"x{i}" for i in range(n)]
-    Ma, phi_a = split_delay(float(input_delay), dt)
-    g = phi_a * dt
-    # commands in flight: u_{k-1} .. u_{k-L}; v_k = u_{k-Ma} (applied from t_k + g), and
-    # v_{k-1} = u_{k-Ma-1} (applied until t_k + g)
-    L = Ma + (1 if g > 0.0 else 0)
-    nb = L * nu
-
-    def v_cols(lag: int) -> tuple[np.ndarray, np.ndarray]:
-        """(state columns, input columns) selecting ``u_{k-lag}`` (lag 0: the input)."""
-        S = np.zeros((nu, nb))
-        U = np.zeros((nu, nu))
-        if lag == 0:
-            U[:] = np.eye(nu)
-        else:
-            S[:, (lag - 1) * nu : lag * nu] = np.eye(nu)
-        return S, U
-
-    Sn, Un = v_cols(Ma)  # v_k
-    So, Uo = v_cols(Ma + 1) if g > 0.0 else (np.zeros((nu, nb)), np.zeros((nu, nu)))
-    E, G_old, G_new = _input_window(A, B, dt, g)
+    buf = _CommandBuffer.of(float(input_delay), dt, nu)
+    nb = buf.n_states
+    E, G_old, G_new = _input_window(A, B, dt, buf.g)
     # plant rows: x_{k+1} = E x_k + G_old v_{k-1} + G_new v_k
-    Ax = np.hstack([E, G_old @ So + G_new @ Sn])
-    Bx = G_old @ Uo + G_new @ Un
-    # buffer rows: shift u_k into the first slot
-    Ab = np.zeros((nb, n + nb))
-    Bb = np.zeros((nb, nu))
-    if nb:
-        Bb[:nu] = np.eye(nu)
-        Ab[nu:, n : n + nb - nu] = np.eye(nb - nu)
+    Ax = np.hstack([E, G_old @ buf.So + G_new @ buf.Sn])
+    Bx = G_old @ buf.Uo + G_new @ buf.Un
     # sensors: y_meas,i(k) = C_i x(t_k - tau_i) (+ D_i w there)
-    tap_names: list[str] = []
-    Dd = np.zeros((ny, nu))
-    taps: list[tuple[int, int]] = []  # (row, first tap index) of delayed sensors
-    for i in range(ny):
-        Mi, phi_i = split_delay(float(out_d[i]), dt)
-        if Mi == 0 and phi_i == 0.0:
-            continue
-        taps.append((i, len(tap_names)))
-        depth = Mi + (1 if phi_i > 0.0 else 0)
-        tap_names += [f"{outs[i]}_tap{j + 1}" for j in range(depth)]
-    nt = len(tap_names)
-    N = n + nb + nt
+    taps, tap_names = _sensor_taps(out_d, dt, outs)
+    N = n + nb + len(tap_names)
     Ad = np.zeros((N, N))
     Bd = np.zeros((N, nu))
     Ad[:n, : n + nb] = Ax
     Bd[:n] = Bx
-    Ad[n : n + nb, : n + nb] = Ab
-    Bd[n : n + nb] = Bb
-    Cd = np.zeros((ny, N))
+    if nb:  # buffer rows: shift u_k into the first slot
+        Bd[n : n + nu] = np.eye(nu)
+        Ad[n + nu : n + nb, n : n + nb - nu] = np.eye(nb - nu)
     # undelayed rows: y = C x_k + D w(t_k), w(t_k) = v_k if g == 0 else v_{k-1}
-    Sw, Uw = (Sn, Un) if g == 0.0 else (So, Uo)
-    for i in range(ny):
-        Cd[i, :n] = C[i]
-        Cd[i, n : n + nb] = D[i] @ Sw
-        Dd[i] = D[i] @ Uw
-    for i, t0 in taps:
-        Mi, phi_i = split_delay(float(out_d[i]), dt)
+    Cd = np.zeros((ny, N))
+    Cd[:, :n] = C
+    Cd[:, n : n + nb] = D @ buf.Sw
+    Dd = D @ buf.Uw
+    for i, t0, Mi, phi_i in taps:
         depth = Mi + (1 if phi_i > 0.0 else 0)
         k0 = n + nb + t0
-        if phi_i > 0.0:
-            # sample y_i at t_k + (1 - phi_i) T from x_k and the commands acting then
-            h = (1.0 - phi_i) * dt
-            Eh, Go, Gn = _input_window(A, B, h, g)
-            # the input acting at t_k + h (for the feedthrough)
-            Ds, Du = (So, Uo) if (g > 0.0 and h < g) else (Sn, Un)
-            row_x = C[i] @ Eh
-            row_b = C[i] @ (Go @ So + Gn @ Sn) + D[i] @ Ds
-            row_u = C[i] @ (Go @ Uo + Gn @ Un) + D[i] @ Du
-        else:
-            row_x = C[i]
-            row_b = D[i] @ Sw
-            row_u = D[i] @ Uw
-        Ad[k0, :n] = row_x
-        Ad[k0, n : n + nb] = row_b
-        Bd[k0] = row_u
+        Ad[k0, :n], Ad[k0, n : n + nb], Bd[k0] = _tap_row(A, B, C[i], D[i], dt, phi_i, buf)
         for j in range(1, depth):
             Ad[k0 + j, k0 + j - 1] = 1.0
         Cd[i] = 0.0
         Cd[i, k0 + depth - 1] = 1.0
         Dd[i] = 0.0
-    sent = [f"{ins[j]}_sent{lag + 1}" for lag in range(L) for j in range(nu)]
+    sent = [f"{ins[j]}_sent{lag + 1}" for lag in range(buf.depth) for j in range(nu)]
     return Ad, Bd, Cd, Dd, tuple(xs) + tuple(sent) + tuple(tap_names)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _CommandBuffer:
+    """The commands in flight ``u_{k-1} .. u_{k-L}`` of an actuation delay ``Ma T + g``.
+
+    ``v_k = u_{k-Ma}`` is applied from ``t_k + g`` and ``v_{k-1} = u_{k-Ma-1}`` until then;
+    each ``(S, U)`` pair selects one of them from (buffer state, input): ``Sn, Un`` gives
+    ``v_k``, ``So, Uo`` gives ``v_{k-1}`` (zero when ``g == 0``), ``Sw, Uw`` the command
+    acting at ``t_k`` itself.
+    """
+
+    g: float
+    depth: int
+    nu: int
+    Sn: FloatArray
+    Un: FloatArray
+    So: FloatArray
+    Uo: FloatArray
+
+    @classmethod
+    def of(cls, delay: float, dt: float, nu: int) -> _CommandBuffer:
+        Ma, phi_a = split_delay(delay, dt)
+        g = phi_a * dt
+        depth = Ma + (1 if g > 0.0 else 0)
+        nb = depth * nu
+
+        def v_cols(lag: int) -> tuple[FloatArray, FloatArray]:
+            """(state columns, input columns) selecting ``u_{k-lag}`` (lag 0: the input)."""
+            S = np.zeros((nu, nb))
+            U = np.zeros((nu, nu))
+            if lag == 0:
+                U[:] = np.eye(nu)
+            else:
+                S[:, (lag - 1) * nu : lag * nu] = np.eye(nu)
+            return S, U
+
+        Sn, Un = v_cols(Ma)
+        So, Uo = v_cols(Ma + 1) if g > 0.0 else (np.zeros((nu, nb)), np.zeros((nu, nu)))
+        return cls(g=g, depth=depth, nu=nu, Sn=Sn, Un=Un, So=So, Uo=Uo)
+
+    @property
+    def n_states(self) -> int:
+        return self.depth * self.nu
+
+    @property
+    def Sw(self) -> FloatArray:
+        return self.Sn if self.g == 0.0 else self.So
+
+    @property
+    def Uw(self) -> FloatArray:
+        return self.Un if self.g == 0.0 else self.Uo
+
+
+def _sensor_taps(
+    out_d: FloatArray, dt: float, outs: Sequence[str]
+) -> tuple[list[tuple[int, int, int, float]], list[str]]:
+    """Per delayed sensor ``(row, first tap, M_i, phi_i)``, and every tap's state name."""
+    taps: list[tuple[int, int, int, float]] = []
+    names: list[str] = []
+    for i, d in enumerate(out_d):
+        Mi, phi_i = split_delay(float(d), dt)
+        if Mi == 0 and phi_i == 0.0:
+            continue
+        taps.append((i, len(names), Mi, phi_i))
+        depth = Mi + (1 if phi_i > 0.0 else 0)
+        names += [f"{outs[i]}_tap{j + 1}" for j in range(depth)]
+    return taps, names
+
+
+def _tap_row(
+    A: FloatArray,
+    B: FloatArray,
+    c: FloatArray,
+    d: FloatArray,
+    dt: float,
+    phi: float,
+    buf: _CommandBuffer,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(x, buffer, input)`` coefficients of a sensor's first tap (``c, d``: its rows)."""
+    if phi == 0.0:
+        return c, d @ buf.Sw, d @ buf.Uw
+    # sample y_i at t_k + (1 - phi_i) T from x_k and the commands acting then
+    h = (1.0 - phi) * dt
+    Eh, Go, Gn = _input_window(A, B, h, buf.g)
+    # the input acting at t_k + h (for the feedthrough)
+    Ds, Du = (buf.So, buf.Uo) if (buf.g > 0.0 and h < buf.g) else (buf.Sn, buf.Un)
+    row_x = c @ Eh
+    row_b = c @ (Go @ buf.So + Gn @ buf.Sn) + d @ Ds
+    row_u = c @ (Go @ buf.Uo + Gn @ buf.Un) + d @ Du
+    return row_x, row_b, row_u
 
 
 def pole_image(
