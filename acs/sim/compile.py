@@ -258,7 +258,15 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
             cmd = [cc, *opt.split(), "-fPIC", "-shared", str(c_file), "-o", str(tmp_so), "-lm"]
             reason = run_compiler(cmd, timeout_s=limits.timeout_s)
             if reason is None:
-                shutil.move(str(tmp_so), so)  # atomic enough: readers only see complete files
+                # copy next to the target, then rename: /tmp and the cache may be different
+                # file systems, and a concurrent run (another process, a pytest-xdist worker)
+                # must see either no library or a complete one
+                part = Path(so).with_suffix(f".{os.getpid()}.part")
+                try:
+                    shutil.copyfile(tmp_so, part)
+                    os.replace(part, so)
+                finally:
+                    part.unlink(missing_ok=True)
     except OSError as exc:
         reason = f"{type(exc).__name__}: {exc}"
     if reason is not None:
