@@ -186,6 +186,11 @@ def run(args: argparse.Namespace) -> int:
     if args.seed is not None and args.seed < 0:
         raise AcsInputError(f"--seed must be >= 0, got {args.seed}")
     scenarios = [load_scenario(p, orbit=sc.orbit) for p in scenario_paths]
+    designed = None  # the design, computed once: every flight gets a fresh controller from it
+    if design is not None and scenarios:
+        from acs.design.controller_design import design as design_controller
+
+        designed = design_controller(design, sc)
     jobs = []
     for scn in scenarios:
         if design is None:
@@ -222,7 +227,7 @@ def run(args: argparse.Namespace) -> int:
             jobs.append(
                 (
                     scn,
-                    design.build_controller(sc),
+                    designed.new_controller(),
                     design.actuators or scn.actuators,
                     design.sensors or scn.sensors,
                     design.delay if scn.delay is None else scn.delay,

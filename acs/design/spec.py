@@ -24,11 +24,9 @@ from acs.design.lqg import LqrWeights
 from acs.design.mpc import MpcSettings
 from acs.design.placement import NotchPolicy
 from acs.hardware.actuators import ActuatorSet
-from acs.hardware.controller import Controller
 from acs.hardware.sensors import SensorSuite
 from acs.model.linearise import Reference
 from acs.model.plant import Truncation
-from acs.model.spec import Spacecraft
 
 __all__ = [
     "CheckSpec",
@@ -263,9 +261,11 @@ class DesignSpec:
     ``actuators`` and ``sensors`` are the flight hardware in the verification engine's
     types (:mod:`acs.hardware.actuators`, :mod:`acs.hardware.sensors`; ``None``: ideal torque,
     perfect sensors); the design derives from them its torque bound, hinge-drive loops and
-    estimator noise (:mod:`acs.design.hardware`). The object also satisfies the
-    verification engine's design contract (:class:`acs.verify.design_hook.VerificationDesign`):
-    ``scenario_paths``, ``delay`` (in samples) and :meth:`build_controller`.
+    estimator noise (:mod:`acs.design.hardware`). Plain data: designing it is
+    :func:`acs.design.controller_design.design` (``design(spec, sc)`` returns the
+    :class:`~acs.design.controller_design.ControllerDesign` whose ``new_controller()`` flies);
+    ``scenario_paths`` and ``delay`` (in samples) are the fields of the verification engine's
+    design contract (:class:`acs.verify.design_hook.VerificationDesign`).
     """
 
     name: str
@@ -281,7 +281,6 @@ class DesignSpec:
     scenarios: tuple[Path, ...] = ()
     check: CheckSpec = field(default_factory=CheckSpec)
     source: Path | None = None
-    _cache: dict[int, object] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def scenario_paths(self) -> tuple[Path, ...]:
@@ -291,21 +290,6 @@ class DesignSpec:
     def delay(self) -> float:
         """Computational delay in samples (0..1)."""
         return self.sampling.delay / self.sampling.dt
-
-    def build_controller(self, sc: Spacecraft) -> Controller:
-        """A fresh controller for one simulation (the design is computed once per model)."""
-        from acs.design.controller_design import design
-
-        key = id(sc)
-        if key not in self._cache:
-            self.remember_design(sc, design(self, sc))
-        return self._cache[key][1].new_controller()  # type: ignore[index]
-
-    def remember_design(self, sc: Spacecraft, designed: object) -> None:
-        """Let :meth:`build_controller` reuse a design of this spec on ``sc`` already made
-        (one design per model is kept)."""
-        self._cache.clear()
-        self._cache[id(sc)] = (sc, designed)
 
     def __post_init__(self) -> None:
         kinds = {

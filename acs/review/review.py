@@ -289,9 +289,7 @@ def _step(
     # ideal body torque, but the design's hinge drives (the linear plant closes them too)
     acts = d.spec.actuators
     acts = None if acts is None else ActuatorSet(torque=IdealTorque(), drives=acts.drives)
-    res = simulate_closed_loop(
-        sc, scn, d.spec.build_controller(sc), actuators=acts, delay=d.spec.delay
-    )
+    res = simulate_closed_loop(sc, scn, d.new_controller(), actuators=acts, delay=d.spec.delay)
     yn = np.column_stack([res.column(k) for k in THETA]) * deg
     m = min(len(t), len(res.t))
     nonlinear = time_response(res.t[:m], yn[:m], names=THETA, label="nonlinear, all modes")
@@ -302,19 +300,21 @@ def _step(
 
 
 def fly(
-    spec: DesignSpec,
+    designed: ControllerDesign,
     sc: Spacecraft,
     scenario: Scenario,
     *,
     progress: Callable[[float], None] | None = None,
 ) -> SimulationResult:
-    """Fly ``scenario`` with the design's controller, hardware and delay (the scenario's
-    where the design has none; a scenario's own ``[controller]`` is ignored)."""
+    """Fly ``scenario`` with a fresh controller of ``designed`` (``design(spec, sc)``, computed
+    once by the caller), the design's hardware and delay (the scenario's where the design has
+    none; a scenario's own ``[controller]`` is ignored)."""
+    spec = designed.spec
     scn = dataclasses.replace(scenario, controller=None)
     return simulate_closed_loop(
         sc,
         scn,
-        spec.build_controller(sc),
+        designed.new_controller(),
         actuators=spec.actuators or scn.actuators,
         sensors=spec.sensors or scn.sensors,
         delay=spec.delay if scn.delay is None else scn.delay,
@@ -344,8 +344,7 @@ def review_design(
         say(stage, fraction)
 
     say("design", 0.0)
-    d = designed if designed is not None else design(spec, sc)
-    spec.remember_design(sc, d)  # the flights' controllers reuse this design
+    d = designed if designed is not None else design(spec, sc)  # the flights fly this one
     mark("design", 0.1)
     plant = d.continuous_loop_plant()
     loop = design_loop(d, plant, d.plant.dispersion_shares())
@@ -415,7 +414,7 @@ def review_design(
             tf = time.perf_counter()
             try:
                 res = fly(
-                    spec,
+                    d,
                     sc,
                     scn,
                     progress=lambda f, k=k: say(

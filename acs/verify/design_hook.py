@@ -1,9 +1,13 @@
-"""What ``acs verify DESIGN`` needs from a design (the design issue implements it).
+"""What ``acs verify DESIGN`` needs from a design: the data of the flight, and the designed
+object that hands out the controllers.
 
-A design file loader ``acs.io.design_file.load_design(path) -> VerificationDesign`` is looked
-up at run time; until it exists ``acs verify`` accepts model files only. A design provides
-the model, the hardware and timing, the controller and its scenarios; the simulator does the
-rest (:func:`acs.verify.simulator.simulate_closed_loop`).
+A design file loads as plain data (:func:`acs.io.design_file.load_design` returns an
+:class:`~acs.design.spec.DesignSpec`, a :class:`VerificationDesign`); it is designed once per
+model (:func:`acs.design.controller_design.design` returns a
+:class:`~acs.design.controller_design.ControllerDesign`, a :class:`DesignedController`), and
+each flight gets a fresh controller from it; the simulator does the rest
+(:func:`acs.verify.simulator.simulate_closed_loop`). Nothing is remembered between calls:
+the caller keeps the designed object and passes it explicitly.
 """
 
 from __future__ import annotations
@@ -14,11 +18,10 @@ from typing import Protocol
 from acs.hardware.actuators import ActuatorSet
 from acs.hardware.controller import Controller
 from acs.hardware.sensors import SensorSuite
-from acs.model.spec import Spacecraft
 
 
 class VerificationDesign(Protocol):
-    """The design-side contract of ``acs verify``.
+    """The design-side data of ``acs verify``.
 
     Attributes
     ----------
@@ -36,6 +39,13 @@ class VerificationDesign(Protocol):
     sensors: SensorSuite | None
     delay: float
 
-    def build_controller(self, sc: Spacecraft) -> Controller:
+
+class DesignedController(Protocol):
+    """A design already computed on one model: it flies by handing out fresh controllers."""
+
+    def new_controller(self) -> Controller:
         """A fresh controller object (``reset()`` is called by the simulator)."""
         ...
+
+
+__all__ = ["DesignedController", "VerificationDesign"]

@@ -50,11 +50,12 @@ def test_bundled_design_is_stable_and_complete(path: Path) -> None:
             assert r.params["frequency_dispersion"] == pytest.approx(0.2)
     for p in spec.scenario_paths:
         assert p.is_file(), p
-    # the verification engine's design contract
+    # the verification engine's design contract: the spec is data, the design flies
     assert spec.delay == pytest.approx(spec.sampling.delay / spec.sampling.dt)
-    ctrl = spec.build_controller(sc)
+    assert not any(hasattr(spec, a) for a in ("build_controller", "remember_design", "_cache"))
+    ctrl = d.new_controller()
     assert isinstance(ctrl, Controller) and ctrl.dt == pytest.approx(spec.sampling.dt)
-    assert spec.build_controller(sc) is not ctrl  # fresh object, cached design
+    assert d.new_controller() is not ctrl  # a fresh object per flight, one design
     if spec.family is not ControllerFamily.MPC:
         assert isinstance(ctrl, LinearController)
         assert list(ctrl.ss.output_labels) == ["T_x", "T_y", "T_z"]

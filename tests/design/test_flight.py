@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.design.controller_design import design
 from acs.design.spec import DesignSpec, Quantity, Requirement
 from acs.io.design_file import load_design
 from acs.io.model_file import load_model
@@ -29,7 +30,7 @@ DEG = math.pi / 180
 def fly(spec: DesignSpec, scenario_path: Path | None = None, scenario=None) -> SimulationResult:  # noqa: ANN001
     sc = load_model(spec.model_path)
     scn = scenario if scenario is not None else load_scenario(scenario_path, orbit=sc.orbit)
-    return review.fly(spec, sc, scn)
+    return review.fly(design(spec, sc), sc, scn)
 
 
 def test_pd_notch_slew_excites_then_damps_the_flexible_modes() -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.design.controller_design import design
 from acs.design.spec import Quantity, Requirement
 from acs.errors import AcsInputError
 from acs.io.design_file import load_design
@@ -210,7 +211,7 @@ def test_seed_pd_notch_slew_settling_is_nonzero_and_the_brute_force() -> None:
     spec = load_design(DESIGNS / "seed_pd_notch.toml")
     sc = load_model(spec.model_path)
     scn = load_scenario(DESIGNS / "scenarios" / "slew_30deg.toml", orbit=sc.orbit)
-    res = review.fly(spec, sc, scn)
+    res = review.fly(design(spec, sc), sc, scn)
     r = next(r for r in spec.requirements if r.id == "slew-settling")
     band = float(r.params["band_deg"]) * DEG
     q, q_ref = quats(res)
