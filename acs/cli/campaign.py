@@ -21,6 +21,8 @@ import functools
 import sys
 from pathlib import Path
 
+from acs.memo import memoised
+
 NAME = "campaign"
 HELP = "Monte Carlo / worst-case robustness campaign of a design (in-process or on Dask)"
 
@@ -43,10 +45,10 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress line")
 
 
-@functools.lru_cache(maxsize=4)
+@memoised("cli.campaign_evaluators", maxsize=4)
 def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN201
-    """``(campaign, evaluator)`` of a campaign file, cached per process (the workers build
-    it once each: read the files, design the controller)."""
+    """``(campaign, evaluator)`` of a campaign file, kept per process (:mod:`acs.memo`: the
+    workers build it once each: read the files, design the controller)."""
     from dataclasses import replace
 
     from acs.campaign.evaluate import Evaluator, loop_requirements

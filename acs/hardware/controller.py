@@ -218,6 +218,39 @@ def discretise(
     return ct.sample_system(sys, dt, method=method.value, name=sys.name, **kw)
 
 
+def _read_only(a: FloatArray) -> FloatArray:
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerMatrices:
+    """``x+ = A x + B y, u = C x + D y`` of a :class:`LinearController` (read-only views)."""
+
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    D: FloatArray
+
+
+@dataclass(frozen=True, kw_only=True)
+class SignalBinding:
+    """How a :class:`LinearController` reads the measurement vector and fills the command
+    (set by :meth:`LinearController.check_signals`).
+
+    Attributes
+    ----------
+    inputs : index in the measurement vector of each controller input.
+    torque_rows : ``(output row, body axis)`` of each torque output.
+    hinge_rows : ``(output row, hinge index among the commands)`` of each hinge output.
+    """
+
+    inputs: NDArray[np.int_]
+    torque_rows: tuple[tuple[int, int], ...]
+    hinge_rows: tuple[tuple[int, int], ...]
+
+
 class LinearController(DiscreteController):
     """A discrete linear controller ``x+ = A x + B y, u = C x + D y``.
 
@@ -282,8 +315,38 @@ class LinearController(DiscreteController):
         self._x = np.zeros(self.ss.nstates)
 
     @property
+    def matrices(self) -> ControllerMatrices:
+        """The compensator's matrices (read-only views)."""
+        A, B, C, D = (_read_only(m) for m in (self._A, self._B, self._C, self._D))
+        return ControllerMatrices(A=A, B=B, C=C, D=D)
+
+    @property
     def state(self) -> FloatArray:
+        """The compensator state ``x`` (a copy)."""
         return self._x.copy()
+
+    def restore_state(self, x: FloatArray) -> None:
+        """Set the compensator state: a loop that stepped this law outside :meth:`step` (the
+        fused sample loop, :mod:`acs.verify.fused`) hands back the state it ended in."""
+        x = np.array(x, dtype=float).reshape(-1)
+        if x.shape != self._x.shape:
+            raise AcsInputError(
+                f"controller {self.name!r}: state of size {x.size}, expected {self._x.size}"
+            )
+        self._x = x
+
+    @property
+    def binding(self) -> SignalBinding:
+        """The signal binding of the last :meth:`check_signals` call."""
+        if self._in_idx is None:
+            raise AcsInputError(
+                f"controller {self.name!r}: no signal binding yet (call check_signals first)"
+            )
+        return SignalBinding(
+            inputs=_read_only(self._in_idx),
+            torque_rows=tuple(self._torque_rows),
+            hinge_rows=tuple(self._hinge_rows),
+        )
 
     def check_signals(self, measurement: tuple[str, ...], commands: tuple[str, ...]) -> None:
         missing = [n for n in self.input_names if n not in measurement]
@@ -346,12 +409,14 @@ __all__ = [
     "ALPHA_REF_NAMES",
     "Command",
     "Controller",
+    "ControllerMatrices",
     "DiscreteController",
     "Discretisation",
     "LinearController",
     "Measurement",
     "OMEGA_NAMES",
     "OMEGA_REF_NAMES",
+    "SignalBinding",
     "THETA_NAMES",
     "TORQUE_NAMES",
     "command_names",

@@ -30,6 +30,7 @@ import control as ct
 import numpy as np
 
 from acs.errors import ModelError
+from acs.memo import Memo
 from acs.model.attitude import from_dcm
 from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
@@ -154,14 +155,14 @@ class _Chart:
         )
 
 
+#: the linearisation charts, per plant object and reference (:mod:`acs.memo`)
+_CHARTS: Memo[_Chart] = Memo("model.charts", maxsize=4)  # a chart holds its plant: few
+
+
 def _chart(plant: NonlinearPlant, op: OperatingPoint) -> _Chart:
     """The chart of ``plant`` at ``op``, built once per plant and reference (its casadi
     Jacobians are the expensive part of a linearisation)."""
-    cache = plant.__dict__.setdefault("_acs_charts", {})
-    key = op.reference
-    if key not in cache:
-        cache[key] = _Chart(plant, op)
-    return cache[key]
+    return _CHARTS.get(op.reference, lambda: _Chart(plant, op), owner=plant)
 
 
 def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.AD) -> Trim:

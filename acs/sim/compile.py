@@ -5,7 +5,8 @@ runs several times faster than casadi's virtual machine. The C code is generated
 compiled with the system C compiler, and cached under ``$ACS_CACHE_DIR`` (default
 ``~/.cache/acs``) keyed by the SHA-256 of the generated source, so a given model compiles
 once per machine. Without a working compiler the function is used uncompiled (same results,
-slower) and :func:`compile_function` says so in its second return value.
+slower) and :func:`compile_function` says so in its second return value. This folder is the
+disk tier of :mod:`acs.memo` (the in-process memos in front of it save the code generation).
 
 Compilation must pay for itself (docs/performance.md):
 

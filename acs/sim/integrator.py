@@ -19,11 +19,13 @@ and benchmarks).
 from __future__ import annotations
 
 import enum
+from collections.abc import Hashable
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from acs.memo import Memo
 from acs.model.attitude import FloatArray
 from acs.sim.etd import (
     ETD2RK_MATRICES,
@@ -64,8 +66,8 @@ def interval_segments(dt: float, delay: float, h_max: float) -> tuple[Segment, .
     return tuple(segs)
 
 
-#: compiled interval functions of this process, by cache key
-_COMPILED: dict[object, tuple[ca.Function, bool]] = {}
+#: compiled interval functions of this process, by cache key and owner (:mod:`acs.memo`)
+_COMPILED: Memo[tuple[ca.Function, bool]] = Memo("sim.compiled_intervals", maxsize=16)
 
 
 class IntervalIntegrator:
@@ -83,9 +85,10 @@ class IntervalIntegrator:
         Code-generable form of ``f``; with ``compile`` the whole interval function is
         generated as C and compiled (:func:`acs.sim.compile.compile_function`, cached on disk
         by source hash). Without a C compiler the casadi graph is used (same results).
-    cache_key
-        Hashable identity of ``f_graph`` and ``segments``: the compiled function is then also
-        kept in this process (no code generation to look up the disk cache again).
+    cache_key, cache_owner
+        Content key of ``f_graph`` and ``segments`` (given the ``cache_owner`` object, e.g. the
+        plant, matched by identity): the compiled function is then also kept in this
+        process (:mod:`acs.memo`; no code generation to look up the disk cache again).
     """
 
     def __init__(
@@ -97,7 +100,8 @@ class IntervalIntegrator:
         f_graph: ca.Function | None = None,
         compile: bool = False,
         method: IntegrationMethod = IntegrationMethod.ETDRK4,
-        cache_key: object | None = None,
+        cache_key: Hashable | None = None,
+        cache_owner: object | None = None,
     ) -> None:
         if method is IntegrationMethod.ETD2RK:
             self._names, self._step_fn, self._consts_fn = ETD2RK_MATRICES, etd2_step, etd2_constants
@@ -113,16 +117,19 @@ class IntervalIntegrator:
         self.compiled = False
         self._f, self._f_graph = f, f_graph
         if compile and f_graph is not None:
-            cached = _COMPILED.get(cache_key) if cache_key is not None else None
-            if cached is None:
+
+            def build() -> tuple[ca.Function, bool]:
                 from acs.sim.compile import compile_function, vector_opt
 
-                cached = compile_function(self._interval(f_graph), opt=vector_opt())
-                if cache_key is not None and cached[1]:
-                    if len(_COMPILED) >= 16:
-                        _COMPILED.pop(next(iter(_COMPILED)))
-                    _COMPILED[cache_key] = cached
-            fun, self.compiled = cached
+                return compile_function(self._interval(f_graph), opt=vector_opt())
+
+            if cache_key is None:
+                fun, self.compiled = build()
+            else:
+                # kept only when compiled: without a compiler a later call may have one
+                fun, self.compiled = _COMPILED.get(
+                    cache_key, build, owner=cache_owner, keep=lambda c: c[1]
+                )
         if not self.compiled:
             fun = self._interval(f)
         self.function = fun

@@ -23,6 +23,7 @@ import casadi as ca
 import numpy as np
 
 from acs.hardware.actuators import ActuatorSet
+from acs.memo import Memo
 from acs.model.attitude import FloatArray
 from acs.model.nonlinear import NonlinearPlant
 from acs.sim.dynamics import PlantDynamics
@@ -79,24 +80,25 @@ class AugmentedLayout:
         return slice(9 + self.nh + self.n_wheels, self.nw)
 
 
-_JW: dict[NonlinearPlant, ca.Function] = {}
+#: the input Jacobian functions, per plant object (:mod:`acs.memo`)
+_JW: Memo[ca.Function] = Memo("verify.input_jacobians", maxsize=8)
 
 
 def _input_jacobian(plant: NonlinearPlant) -> ca.Function:
     """``(x, w) -> (M, d rhs/dw, d kin/dw)``: the plant's input Jacobian ingredients (``M``
     does not depend on ``w``), built once per plant object."""
-    f = _JW.get(plant)
-    if f is None:
+
+    def make() -> ca.Function:
         PL = plant.layout
         xs = ca.SX.sym("x", PL.nx)
         ws = ca.SX.sym("w", PL.nw)
         M, rhs = plant.f_mass_rhs(xs, ws)
         kin = plant.f_kin(xs, ws)[0]
-        f = ca.Function("acs_plant_jw", [xs, ws], [M, ca.jacobian(rhs, ws), ca.jacobian(kin, ws)])
-        if len(_JW) >= 8:
-            _JW.pop(next(iter(_JW)))
-        _JW[plant] = f
-    return f
+        return ca.Function(
+            "acs_plant_jw", [xs, ws], [M, ca.jacobian(rhs, ws), ca.jacobian(kin, ws)]
+        )
+
+    return _JW.get("jw", make, owner=plant)
 
 
 class ClosedLoopDynamics:

@@ -35,6 +35,7 @@ from acs.hardware.actuators import ActuatorSet, IdealTorque
 from acs.hardware.controller import LinearController, command_names
 from acs.hardware.sensors import SensorModel
 from acs.keys import content_key
+from acs.memo import Memo
 from acs.model.attitude import FloatArray
 from acs.sim.integrator import IntervalIntegrator
 from acs.verify.postprocess import (
@@ -50,7 +51,8 @@ CHUNK = 50
 #: longest star-tracker latency handled, in integrator steps of attitude history
 MAX_HISTORY = 64
 
-_CACHE: dict[object, tuple[ca.Function, bool]] = {}
+#: the fused chunk functions, per plant object and configuration key (:mod:`acs.memo`)
+_CHUNKS: Memo[ca.Function] = Memo("verify.fused_chunks", maxsize=16)
 
 
 def fusable(controller: object, sens: SensorModel, integ: object, lat_idx: object) -> bool:
@@ -159,15 +161,16 @@ def fly_fused(
     nx, nwa, nh, nd = AL.nx, AL.nw, PL.nh, AL.nd
     nm = len(meas_names)
     controller.check_signals(meas_names, command_names(PL.hinge_names))
-    A, B, C, D = controller._A, controller._B, controller._C, controller._D
+    mats, bind = controller.matrices, controller.binding
+    A, B, C, D = (np.array(m) for m in (mats.A, mats.B, mats.C, mats.D))  # own, writable
     nc = A.shape[0]
-    in_idx = controller._in_idx
+    in_idx = bind.inputs
     Bf = np.zeros((nc, nm))
     Bf[:, in_idx] = B
     Tt, Th = np.zeros((3, C.shape[0])), np.zeros((nh, C.shape[0]))
-    for i, j in controller._torque_rows:
+    for i, j in bind.torque_rows:
         Tt[j, i] = 1.0
-    for i, j in controller._hinge_rows:
+    for i, j in bind.hinge_rows:
         Th[j, i] = 1.0
     Df = np.zeros((C.shape[0], nm))
     Df[:, in_idx] = D
@@ -182,7 +185,6 @@ def fly_fused(
     st, gy = sens.suite.star_tracker, sens.suite.gyro
     enc = sens.suite.encoder
     key = (
-        plant,
         integ.function.name(),
         integ.compiled,
         content_key(actuators),  # exact parameters (repr rounds)
@@ -193,7 +195,11 @@ def fly_fused(
     )
     front = _front(PL, AL, S, P, actuators, st is not None, gy, enc is not None, plant, n_prev,
                    n_steps, [m.shape for m in ctrl_mats], R)  # fmt: skip
-    chunk = _chunk_function(key, front, integ, S, P, O, n_steps, ctrl_mats, R)
+    chunk = _CHUNKS.get(  # one build per plant object and configuration
+        key,
+        lambda: _chunk_function(key, front, integ, S, P, n_steps, ctrl_mats, R),
+        owner=plant,
+    )
 
     # Per-sample inputs (padded to whole chunks with the last sample).
     n_pad = ((n + 1 + CHUNK - 1) // CHUNK) * CHUNK
@@ -312,7 +318,7 @@ def fly_fused(
     W_eff[:, AL.T_ext] = sched.dist_t
     W_eff[:n, AL.phi_c_rate] = sched.rate_mid[:, 0]
     xc_n = Out[n, O.off["s"]][S.off["xc"]]
-    controller._x = A @ xc_n + B @ Y[n][in_idx]
+    controller.restore_state(A @ xc_n + B @ Y[n][in_idx])
     sat = Out[:, O.off["sat"]]
     return loop_record(
         sched, sens, meas_names, X=Xr, Y=Y, W_eff=W_eff, W_new=W_new,
@@ -419,11 +425,8 @@ def _front(PL, AL, S, P, actuators, has_st, gy, has_enc, plant, n_prev, n_steps,
     )
 
 
-def _chunk_function(key, front, integ, S, P, O, n_steps, ctrl_mats, R):  # noqa: ANN001, ANN202
+def _chunk_function(key, front, integ, S, P, n_steps, ctrl_mats, R):  # noqa: ANN001, ANN202
     """:data:`CHUNK` samples of ``front`` + the ETD interval, unrolled (module docstring)."""
-    cached = _CACHE.get(key)
-    if cached is not None:
-        return cached[0]
     nx = S.sizes["x"]
     interval = integ.interval_function(compiled_form=integ.compiled)
     s0 = ca.MX.sym("s0", S.n)
@@ -449,14 +452,10 @@ def _chunk_function(key, front, integ, S, P, O, n_steps, ctrl_mats, R):  # noqa:
             parts.append(ca.vec(ca.horzcat(*hist, ring)[:, :R]))
         outs.append(ca.vertcat(s, rest))
         s = ca.vertcat(*parts)
-    tag = hashlib.sha256(repr(key[1:]).encode()).hexdigest()[:12]
+    tag = hashlib.sha256(repr(key).encode()).hexdigest()[:12]
     fun = ca.Function(f"acs_fused_{tag}", [s0, Pc, *etd, *cm], [s, ca.horzcat(*outs)])
-    compiled = False
     if integ.compiled:
         from acs.sim.compile import compile_function, vector_opt
 
-        fun, compiled = compile_function(fun, opt=vector_opt())
-    if len(_CACHE) >= 16:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = (fun, compiled)
+        fun, _ = compile_function(fun, opt=vector_opt())
     return fun

@@ -11,6 +11,7 @@ import casadi as ca
 import numpy as np
 
 from acs.hardware.actuators import ActuatorSet
+from acs.memo import Memo
 from acs.model.attitude import (
     FloatArray,
     from_dcm,
@@ -88,7 +89,8 @@ def measurement_vector(
 
 #: rows per call of :func:`rowwise`
 BLOCK = 500
-_BLOCKS: dict[int, tuple[ca.Function, ca.Function]] = {}
+#: ``f.map(BLOCK)`` compiled, per casadi function object (:mod:`acs.memo`)
+_BLOCKS: Memo[ca.Function] = Memo("verify.rowwise_blocks", maxsize=16)
 
 
 def rowwise(f: ca.Function, *args: FloatArray) -> FloatArray:
@@ -97,16 +99,13 @@ def rowwise(f: ca.Function, *args: FloatArray) -> FloatArray:
     ``f`` mapped over :data:`BLOCK` rows is compiled to C once (:mod:`acs.sim.compile`, cached
     on disk; in casadi's virtual machine without a compiler) and called per block, the last
     block padded: evaluating the plant's momentum at every sample costs milliseconds."""
-    entry = _BLOCKS.get(id(f))
-    if entry is None or entry[0] is not f:
+
+    def make() -> ca.Function:
         from acs.sim.compile import compile_function
 
-        fm, _ = compile_function(f.map(BLOCK), opt="-O2")
-        entry = (f, fm)
-        if len(_BLOCKS) >= 16:
-            _BLOCKS.pop(next(iter(_BLOCKS)))
-        _BLOCKS[id(f)] = entry
-    fm = entry[1]
+        return compile_function(f.map(BLOCK), opt="-O2")[0]
+
+    fm = _BLOCKS.get(BLOCK, make, owner=f)
     n = args[0].shape[0]
     n_pad = -(-n // BLOCK) * BLOCK
     ins = []

@@ -42,6 +42,7 @@ from acs.hardware.controller import (
 )
 from acs.hardware.sensors import SensorModel, SensorSuite
 from acs.keys import content_key
+from acs.memo import Memo
 from acs.model.attitude import FloatArray, nlerp, qconj, qmul, rotate_inverse, to_rotvec
 from acs.model.nonlinear import Formulation, NonlinearPlant
 from acs.model.spec import Spacecraft
@@ -79,14 +80,8 @@ class SimulationFailure(AcsError):
         super().__init__(f"t = {t:.6g} s: {message}" + (f" (state: {detail})" if detail else ""))
 
 
-@dataclass(frozen=True)
-class _PlantEntry:
-    sc: Spacecraft
-    plant: NonlinearPlant
-    dyn: PlantDynamics
-
-
-_PLANTS: dict[tuple[object, ...], _PlantEntry] = {}
+#: the truth plant and its compiled dynamics, per spacecraft object (:mod:`acs.memo`)
+_PLANTS: Memo[tuple[NonlinearPlant, PlantDynamics]] = Memo("verify.plants", maxsize=8)
 
 
 def build_plant(
@@ -96,26 +91,23 @@ def build_plant(
     wheels: ReactionWheels | None,
     formulation: Formulation = Formulation.EXACT,
 ) -> tuple[NonlinearPlant, PlantDynamics]:
-    """The truth plant (all modes) and its compiled dynamics, cached per process."""
-    key = (
-        id(sc),
-        gravity_gradient,
-        formulation,
-        None if wheels is None else (wheels.axes.tobytes(), wheels.J_spin.tobytes()),
-    )
-    entry = _PLANTS.get(key)
-    if entry is None or entry.sc is not sc:
+    """The truth plant (all modes) and its compiled dynamics, kept per spacecraft object."""
+
+    def make() -> tuple[NonlinearPlant, PlantDynamics]:
         plant = NonlinearPlant(
             sc,
             formulation=formulation,
             gravity_gradient=gravity_gradient,
             wheels=None if wheels is None else wheels.wheel_set(),
         )
-        entry = _PlantEntry(sc, plant, plant_dynamics(plant))
-        if len(_PLANTS) >= 8:
-            _PLANTS.pop(next(iter(_PLANTS)))
-        _PLANTS[key] = entry
-    return entry.plant, entry.dyn
+        return plant, plant_dynamics(plant)
+
+    key = (
+        gravity_gradient,
+        formulation,
+        None if wheels is None else (content_key(wheels.axes), content_key(wheels.J_spin)),
+    )
+    return _PLANTS.get(key, make, owner=sc)
 
 
 def locked_inertia(plant: NonlinearPlant, x: FloatArray) -> FloatArray:
@@ -234,7 +226,8 @@ def simulate_closed_loop(
             f_graph=cl.f_graph,
             compile=settings.compile,
             method=settings.method,
-            cache_key=(plant, content_key(actuators), segments, settings.method),
+            cache_key=(content_key(actuators), segments, settings.method),
+            cache_owner=plant,
         )
     sched = _schedule(sc, scenario, integ, dt, tuple(PL.hinge_names[i] for i in AL.drive_hinges))
     x = _initial_state(plant, cl, scenario, sched, actuators)

@@ -83,6 +83,39 @@ def test_linear_controller_hinge_output() -> None:
     np.testing.assert_array_equal(cmd.hinge_torque, [-1.5])
 
 
+def test_linear_controller_public_matrices_state_and_binding() -> None:
+    """What the fused loop reads instead of the private attributes: the matrices (read-only,
+    equal to the StateSpace's), the state after steps (hand recursion x+ = 0.5 x + y: 1,
+    1.5), the binding of inputs and outputs to the measurement and command vectors."""
+    sys = ct.ss(
+        [[0.5]], [[1.0]], [[1.0], [0.0]], [[2.0], [-3.0]], dt=0.1,
+        inputs=["theta_x"], outputs=["T_y", "panel_M_e"],
+    )  # fmt: skip
+    c = LinearController(sys)
+    m = c.matrices
+    for got, want in zip((m.A, m.B, m.C, m.D), (sys.A, sys.B, sys.C, sys.D), strict=True):
+        np.testing.assert_array_equal(got, want)
+        with pytest.raises(ValueError, match="read-only"):
+            got[0, 0] = 9.0
+    with pytest.raises(AcsInputError, match="check_signals"):
+        c.binding  # noqa: B018
+    names = measurement_names(("panel",), 0)
+    y = np.zeros(len(names))
+    y[0] = 1.0
+    c.step(meas(y, names), 0.0)
+    c.step(meas(y, names), 0.1)
+    np.testing.assert_array_equal(c.state, [1.5])
+    c.state[0] = 7.0  # a copy: the controller is not changed
+    np.testing.assert_array_equal(c.state, [1.5])
+    b = c.binding
+    np.testing.assert_array_equal(b.inputs, [names.index("theta_x")])
+    assert b.torque_rows == ((0, 1),) and b.hinge_rows == ((1, 0),)
+    c.restore_state(np.array([4.0]))
+    assert c.step(meas(y, names), 0.2).torque[1] == 4.0 + 2.0
+    with pytest.raises(AcsInputError, match="size 2"):
+        c.restore_state(np.zeros(2))
+
+
 def test_bad_controllers() -> None:
     with pytest.raises(AcsInputError, match="needs a discrete StateSpace"):
         LinearController(ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]]))
