@@ -293,9 +293,7 @@ class SecondOrderResponse:
         sys, so = lin.sys, lin.second_order
         n = so.M.shape[0]
         labels = list(sys.state_labels)
-        pos = [
-            i for i, s in enumerate(labels) if not (s.startswith("omega_") or s.endswith("_dot"))
-        ]
+        pos = lin.roles.positions()
         if len(pos) != n:
             raise AcsInputError(
                 f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "

@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from acs.design.errors import DesignError
 from acs.design.plant import OMEGA, THETA, DesignPlant, SampledPlant
 from acs.design.riccati import dlqr
+from acs.model.roles import Role
 
 FloatArray = NDArray[np.float64]
 
@@ -168,15 +169,15 @@ def design_estimator(
         rows.append(_unit(n, names.index(s)))
         r_diag.append(sigma_g**2)
     for h, sig in sensors.encoders.items():
-        if f"{h}_phi" not in names:
+        if h not in plant.hinge_names:
             raise DesignError(f"hinge encoder {h!r}: no such hinge in the design plant")
-        rows.append(_unit(n, names.index(f"{h}_phi")))
+        rows.append(_unit(n, plant.roles.index(Role.HINGE_ANGLE, h)))
         r_diag.append(_positive(sig, f"hinge encoder {h!r} noise") ** 2)
     C = np.array(rows)
     Q = sampled.Gd @ np.diag(np.square(noise.torque)) @ sampled.Gd.T
     if noise.modal > 0.0:
         # White modal forcing on every modal-rate state, held over the sample: G_q q_sigma.
-        idx = [i for i, s in enumerate(names) if s.endswith("_dot") and "_q" in s]
+        idx = plant.indices(Role.MODAL_RATE)
         Bq = np.zeros((n, len(idx)))
         for j, i in enumerate(idx):
             Bq[i, j] = 1.0

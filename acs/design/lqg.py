@@ -78,10 +78,7 @@ class LqrWeights:
 
 def coordinate_indices(plant: DesignPlant) -> tuple[list[int], list[int]]:
     """State indices of the positions ``z = (theta, s)`` and rates ``z_dot``."""
-    names = plant.state_names
-    vel = [i for i, s in enumerate(names) if s.startswith("omega_") or s.endswith("_dot")]
-    pos = [i for i in range(len(names)) if i not in set(vel)]
-    return pos, vel
+    return plant.roles.positions(), plant.roles.rates()
 
 
 def weights(plant: DesignPlant, w: LqrWeights) -> tuple[FloatArray, FloatArray]:

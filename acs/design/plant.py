@@ -47,6 +47,7 @@ from acs.design.errors import DesignError
 from acs.model.linear_analytic import SecondOrder
 from acs.model.linearise import LinearModel
 from acs.model.modes import SystemModes, system_modes
+from acs.model.roles import Role, StateRoles
 
 FloatArray = NDArray[np.float64]
 
@@ -100,6 +101,8 @@ class DesignPlant:
     hinge_names : tuple of str
     hinge_drives : mapping
         Drive loops closed on the plant, by hinge name.
+    roles : StateRoles
+        Role of every state (those of the linear model: :mod:`acs.model.roles`).
     """
 
     sys: ct.StateSpace
@@ -108,6 +111,11 @@ class DesignPlant:
     second_order: SecondOrder
     hinge_names: tuple[str, ...]
     hinge_drives: Mapping[str, HingeDrive] = field(default_factory=dict)
+    roles: StateRoles
+
+    def indices(self, *roles: Role, owner: str | None = None) -> list[int]:
+        """State indices of the given roles, e.g. ``plant.indices(Role.MODAL_RATE)``."""
+        return self.roles.indices(*roles, owner=owner)
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -197,13 +205,14 @@ def design_plant(
     B = np.array(sys.B, dtype=float)
     states = list(sys.state_labels)
     inputs = list(sys.input_labels)
+    roles = lin.roles
     K2, D2 = so.K.copy(), so.D.copy()
     for i, h in enumerate(hinges):
         drive = drives.get(h)
         if drive is None:
             continue
         b = B[:, inputs.index(f"{h}_M_e")]
-        ip, iv = states.index(f"{h}_phi"), states.index(f"{h}_phi_dot")
+        ip, iv = roles.index(Role.HINGE_ANGLE, h), roles.index(Role.HINGE_RATE, h)
         A[:, ip] -= b * drive.stiffness
         A[:, iv] -= b * drive.damping
         bz = so.B[:, 3 + i]
@@ -217,8 +226,8 @@ def design_plant(
                 f"damping (actuators.hinge_drive.{h})"
             )
     E = np.zeros((A.shape[0], 3))
-    for j, name in enumerate(OMEGA):
-        E[states.index(name), j] = -1.0
+    for j, i in enumerate(roles.indices(Role.RATE)):
+        E[i, j] = -1.0
     Bn = np.hstack(
         [B[:, [inputs.index(n) for n in TORQUE]], B[:, [inputs.index(n) for n in DISTURBANCE]], E]
     )
@@ -240,7 +249,13 @@ def design_plant(
     modes = system_modes(so2, lin.layout, rigid_hz=rigid_hz)
     J = 0.5 * (so.M[0:3, 0:3] + so.M[0:3, 0:3].T)
     return DesignPlant(
-        sys=new, J=J, modes=modes, second_order=so2, hinge_names=hinges, hinge_drives=drives
+        sys=new,
+        J=J,
+        modes=modes,
+        second_order=so2,
+        hinge_names=hinges,
+        hinge_drives=drives,
+        roles=roles,
     )
 
 

@@ -59,21 +59,32 @@ OMEGA_REF_NAMES = ("omega_ref_x", "omega_ref_y", "omega_ref_z")
 ALPHA_REF_NAMES = ("alpha_ref_x", "alpha_ref_y", "alpha_ref_z")
 
 
+#: Suffixes of the per-hinge signals (``<hinge>_phi`` measured, ``<hinge>_M_e`` commanded).
+_HINGE_MEAS, _HINGE_CMD = "_phi", "_M_e"
+#: The measurement vector starts with these fixed signals; the hinge angles follow.
+_FIXED_MEAS = THETA_NAMES + OMEGA_NAMES + OMEGA_REF_NAMES + ALPHA_REF_NAMES
+
+
 def measurement_names(hinge_names: tuple[str, ...], n_wheels: int) -> tuple[str, ...]:
     """Names of the measurement vector, in order, for a plant with these hinges and wheels."""
     return (
-        THETA_NAMES
-        + OMEGA_NAMES
-        + OMEGA_REF_NAMES
-        + ALPHA_REF_NAMES
-        + tuple(f"{h}_phi" for h in hinge_names)
+        _FIXED_MEAS
+        + tuple(f"{h}{_HINGE_MEAS}" for h in hinge_names)
         + tuple(f"wheel{i + 1}_h" for i in range(n_wheels))
     )
 
 
 def command_names(hinge_names: tuple[str, ...]) -> tuple[str, ...]:
     """Names a controller may output."""
-    return TORQUE_NAMES + tuple(f"{h}_M_e" for h in hinge_names)
+    return TORQUE_NAMES + tuple(f"{h}{_HINGE_CMD}" for h in hinge_names)
+
+
+def measurement_hinges(measurement: Measurement) -> tuple[str, ...]:
+    """Hinge names of a measurement laid out by :func:`measurement_names`: its hinge signals
+    are the ``len(hinge_angle)`` names after the fixed ones (by position, not by suffix)."""
+    nh = int(np.size(measurement.hinge_angle))
+    start = len(_FIXED_MEAS)
+    return tuple(n[: -len(_HINGE_MEAS)] for n in measurement.names[start : start + nh])
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -303,15 +314,15 @@ class LinearController(DiscreteController):
     def _bind(self, measurement: tuple[str, ...], commands: tuple[str, ...]) -> None:
         self._in_idx = np.array([measurement.index(n) for n in self.input_names], dtype=int)
         self._in_key = measurement
-        hinges = tuple(c[: -len("_M_e")] for c in commands if c.endswith("_M_e"))
-        self._hinges = hinges
+        # command_names(): the three torques, then one hinge torque per hinge in hinge order
+        # (the hinge commands are known by position, never by parsing their names).
+        hinge_cmds = tuple(commands[len(TORQUE_NAMES) :])
+        self._hinges = tuple(c[: -len(_HINGE_CMD)] for c in hinge_cmds)
         self._torque_rows = [
             (i, TORQUE_NAMES.index(n)) for i, n in enumerate(self.output_names) if n in TORQUE_NAMES
         ]
         self._hinge_rows = [
-            (i, hinges.index(n[: -len("_M_e")]))
-            for i, n in enumerate(self.output_names)
-            if n.endswith("_M_e")
+            (i, hinge_cmds.index(n)) for i, n in enumerate(self.output_names) if n in hinge_cmds
         ]
 
     def step_vector(self, y: np.ndarray) -> np.ndarray:
@@ -323,13 +334,7 @@ class LinearController(DiscreteController):
 
     def step(self, measurement: Measurement, t: float) -> Command:
         if self._in_key is not measurement.names:
-            self.check_signals(
-                measurement.names,
-                TORQUE_NAMES
-                + tuple(
-                    f"{n[: -len('_phi')]}_M_e" for n in measurement.names if n.endswith("_phi")
-                ),
-            )
+            self.check_signals(measurement.names, command_names(measurement_hinges(measurement)))
         u = self.step_vector(measurement.y[self._in_idx])
         torque = np.zeros(3)
         for i, j in self._torque_rows:

@@ -34,6 +34,7 @@ from acs.model.attitude import from_dcm
 from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
 from acs.model.options import Method, Reference
+from acs.model.roles import Role, StateRoles, state_roles
 from acs.model.spec import FloatArray, skew
 
 
@@ -272,6 +273,15 @@ class LinearModel:
     layout: Layout
     warnings: tuple[str, ...] = ()
 
+    @property
+    def roles(self) -> StateRoles:
+        """Role of every state of :attr:`sys`, from :attr:`layout` (:mod:`acs.model.roles`)."""
+        return state_roles(self.layout)
+
+    def indices(self, *roles: Role, owner: str | None = None) -> list[int]:
+        """State indices of the given roles, e.g. ``lin.indices(Role.MODAL_RATE)``."""
+        return self.roles.indices(*roles, owner=owner)
+
 
 def state_order(plant: NonlinearPlant) -> tuple[np.ndarray, list[str]]:
     """Permutation from ``(z, z_dot)`` to spec order, and the state names."""
@@ -394,6 +404,8 @@ __all__ = [
     "Method",
     "OperatingPoint",
     "Reference",
+    "Role",
+    "StateRoles",
     "Trim",
     "linearise",
     "skew",
