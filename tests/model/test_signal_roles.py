@@ -20,8 +20,13 @@ import numpy as np
 import pytest
 
 import acs
+from acs.analysis.analyse import AnalysisSettings
 from acs.analysis.freqresp_so import SecondOrderResponse
+from acs.analysis.loop import LoopPoint
 from acs.cli.main import main
+from acs.design.kalman import Gyro, ProcessNoise, Sensors, StarTracker, design_estimator
+from acs.design.lqg import LqrWeights, design_regulator
+from acs.design.plant import design_plant, sample
 from acs.model.plant import Truncation, linear_model
 from acs.model.roles import Role, state_roles
 from acs.model.truncation import TruncationRule
@@ -68,9 +73,7 @@ def _write_case(tmp: Path, panel: str, antenna: str) -> Path:
 @pytest.fixture(scope="module")
 def cases(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], Path]:
     base = tmp_path_factory.mktemp("roles")
-    return {
-        names: _write_case(base / "_".join(names), *names) for names in (NEUTRAL, *COLLIDING)
-    }
+    return {names: _write_case(base / "_".join(names), *names) for names in (NEUTRAL, *COLLIDING)}
 
 
 def test_roles_follow_the_layout_not_the_names(cases: dict[tuple[str, str], Path]) -> None:
@@ -116,12 +119,46 @@ def _assert_same_numbers(x: object, y: object, where: str) -> None:
         assert x == y or (x != x and y != y), f"{where}: {x} != {y}"
 
 
+def _linear(folder: Path, rule: str = "modes=2"):  # noqa: ANN202
+    sc = acs.load_model(folder / "model.toml")
+    return linear_model(sc, truncation=Truncation(default=TruncationRule.parse(rule)))[0]
+
+
+@pytest.mark.parametrize("names", COLLIDING, ids=lambda n: "+".join(n))
+def test_lqg_and_second_order_response_do_not_depend_on_names(
+    cases: dict[tuple[str, str], Path], names: tuple[str, str]
+) -> None:
+    """The three places that parsed labels: LQR energy weights (positions and rates), the
+    Kalman modal process noise (modal rates) and the second-order response (positions)."""
+    out = []
+    w = np.logspace(-2, 2, 40)
+    for folder in (cases[NEUTRAL], cases[names]):
+        lin = _linear(folder)
+        p = design_plant(lin)
+        sp = sample(p, dt=0.1, delay=0.02)
+        sensors = Sensors(
+            star_tracker=StarTracker(noise=(1e-5,) * 3), gyro=Gyro(arw=1e-6, rrw=1e-8)
+        )
+        noise = ProcessNoise(torque=(1e-3,) * 3, modal=1e-4)
+        est = design_estimator(p, sp, sensors=sensors, noise=noise)
+        weights = LqrWeights(
+            theta_max=(6e-3,) * 3, omega_max=(1.6e-3,) * 3, torque_max=(0.2,) * 3,
+            elastic_energy_max=1e-3,
+        )  # fmt: skip
+        reg = design_regulator(p, sp, weights)
+        g = SecondOrderResponse.from_linear_model(lin, allow_dense=True)(w)
+        out.append((est.Q, est.M, est.P, reg.Q, reg.Kx, g))
+    for x, y in zip(*out, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
 def _matrices(sys) -> list[np.ndarray]:  # noqa: ANN001
     return [np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D)]
 
 
+@pytest.mark.slow  # ~2 min: two full designs and loop analyses per name set
 @pytest.mark.parametrize("names", COLLIDING, ids=lambda n: "+".join(n))
-def test_design_and_frequency_response_do_not_depend_on_names(
+def test_design_and_analysis_do_not_depend_on_names(
     cases: dict[tuple[str, str], Path], names: tuple[str, str]
 ) -> None:
     ref_dir, dir_ = cases[NEUTRAL], cases[names]
@@ -139,17 +176,13 @@ def test_design_and_frequency_response_do_not_depend_on_names(
                 np.testing.assert_array_equal(getattr(ca.estimator, f), getattr(cb.estimator, f))
             for f in ("Q", "Kx", "Ku", "KI"):
                 np.testing.assert_array_equal(getattr(ca.details, f), getattr(cb.details, f))
-        _assert_same_numbers(a.analyse().to_dict(), b.analyse().to_dict(), design)
-    # Second-order frequency response of the linear model (positions by role, not label).
-    w = np.logspace(-2, 2, 50)
-    out = []
-    for d in (ref_dir, dir_):
-        sc = acs.load_model(d / "model.toml")
-        lin, _ = linear_model(sc, truncation=Truncation(default=TruncationRule.parse("modes=4")))
-        out.append(SecondOrderResponse.from_linear_model(lin).frequency_response(w))
-    np.testing.assert_array_equal(out[0], out[1])
+        # Loop analysis at the plant input (margins, sensitivity, plant modes) without the
+        # flexible dispersion sweep (the slow part; it only reuses these responses).
+        settings = AnalysisSettings(points=(LoopPoint.INPUT,), flexible=None)
+        _assert_same_numbers(a.analyse(settings).to_dict(), b.analyse(settings).to_dict(), design)
 
 
+@pytest.mark.slow  # ~30 s: four short flights
 @pytest.mark.parametrize("design", ["seed_pd_notch", "seed_lqg"])
 def test_verification_does_not_depend_on_names(
     cases: dict[tuple[str, str], Path], design: str, tmp_path: Path
