@@ -155,9 +155,10 @@ def _text_summary(res, paths) -> str:  # noqa: ANN001
 
 
 def run(args: argparse.Namespace) -> int:
+    from acs.design.pid import pd_controller
     from acs.io.model_file import load_model
     from acs.io.scenario_file import load_scenario, write_result
-    from acs.verify.pd import pd_controller
+    from acs.verify.precedence import flight_hardware
     from acs.verify.simulator import SimulationFailure, build_plant, locked_inertia
     from acs.verify.simulator import simulate_closed_loop as simulate
 
@@ -206,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
             ctrl = pd_controller(
                 locked_inertia(plant, x0),
                 bandwidth_hz=spec.bandwidth_hz,
-                damping=spec.damping,
+                zeta=spec.zeta,
                 dt=spec.sample_period,
                 feedforward=spec.feedforward,
             )
@@ -218,16 +219,8 @@ def run(args: argparse.Namespace) -> int:
                     f"{design.name!r} provides the controller",
                     file=sys.stderr,
                 )
-            # The design's flight hardware and delay; the scenario's where the design has none.
-            jobs.append(
-                (
-                    scn,
-                    design.build_controller(sc),
-                    design.actuators or scn.actuators,
-                    design.sensors or scn.sensors,
-                    design.delay if scn.delay is None else scn.delay,
-                )
-            )
+            hw = flight_hardware(design, scn)  # acs.verify.precedence: the one rule
+            jobs.append((scn, design.build_controller(sc), hw.actuators, hw.sensors, hw.delay))
     out_dirs = _check_outputs(args, sc.name, [job[0].name for job in jobs])  # before flying
     if args.controller == "c":
         from acs.export.sil import c_controller

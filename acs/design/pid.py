@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
 from acs.design.filters import FilterChain
+from acs.hardware.controller import LinearController
 
 FloatArray = NDArray[np.float64]
 
@@ -50,6 +51,7 @@ __all__ = [
     "PdGains",
     "bandwidth_for_phase_margin",
     "pd_compensator",
+    "pd_controller",
     "rigid_loop",
     "rigid_margins",
 ]
@@ -344,3 +346,40 @@ def _block_diag(
     D = sla.block_diag(*[p[3] for p in parts])
     n = A.shape[0]
     return A.reshape(n, n), B.reshape(n, len(parts)), C.reshape(len(parts), n), D
+
+
+def pd_controller(
+    J: FloatArray,
+    *,
+    bandwidth_hz: float,
+    zeta: float,
+    dt: float,
+    feedforward: bool = False,
+    name: str = "pd",
+) -> LinearController:
+    """The bare PD law of :class:`PdGains` (no filters, no integral) as a
+    :class:`~acs.hardware.controller.LinearController`: ``T = -J Kp theta - J Kd omega
+    (+ J alpha_ref)`` with ``w_n = 2 pi bandwidth_hz`` and ``zeta`` on every axis (inputs
+    ``theta_*, omega_*`` and, with ``feedforward``, ``alpha_ref_*``; outputs ``T_x, T_y,
+    T_z``). Static, so it is its own discretisation: the test law of a scenario flown on a
+    bare model (``acs verify MODEL``)."""
+    if not math.isfinite(dt) or dt <= 0.0:
+        raise DesignError(f"controller {name!r}: sample period must be > 0 s, got {dt}")
+    J = np.asarray(J, dtype=float)
+    Kp, Kd, _ = PdGains.uniform(bandwidth_hz=bandwidth_hz, zeta=zeta).torque_gains(J)
+    D = np.hstack([-Kp, -Kd])
+    inputs = list(THETA + OMEGA)
+    if feedforward:
+        D = np.hstack([D, J])
+        inputs += list(ALPHA_REF)
+    sys = ct.ss(
+        np.zeros((0, 0)),
+        np.zeros((0, D.shape[1])),
+        np.zeros((3, 0)),
+        D,
+        dt=float(dt),
+        inputs=inputs,
+        outputs=list(TORQUE),
+        name=name,
+    )
+    return LinearController(sys, name=name)

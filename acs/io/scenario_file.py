@@ -378,7 +378,7 @@ def _controller(t: Table | None) -> PDSpec | None:
         raise t.error(f"bandwidth_hz must be below the Nyquist frequency {0.5 / dt:g} Hz, got {bw}")
     return PDSpec(
         bandwidth_hz=bw,
-        damping=t.number("damping", positive=True),
+        zeta=t.number("damping", positive=True),  # the file keeps its `damping` key
         sample_period=dt,
         feedforward=_boolean(t, "feedforward", False),
     )

@@ -62,6 +62,7 @@ from acs.review.requirements import (
     evaluate_loop_requirement,
     evaluate_scenario_requirement,
 )
+from acs.verify.precedence import flight_hardware
 from acs.verify.reference import HoldReference
 from acs.verify.result import SimulationResult
 from acs.verify.scenario import InitialConditions, Scenario
@@ -311,13 +312,14 @@ def fly(
     """Fly ``scenario`` with the design's controller, hardware and delay (the scenario's
     where the design has none; a scenario's own ``[controller]`` is ignored)."""
     scn = dataclasses.replace(scenario, controller=None)
+    hw = flight_hardware(spec, scn)
     return simulate_closed_loop(
         sc,
         scn,
         spec.build_controller(sc),
-        actuators=spec.actuators or scn.actuators,
-        sensors=spec.sensors or scn.sensors,
-        delay=spec.delay if scn.delay is None else scn.delay,
+        actuators=hw.actuators,
+        sensors=hw.sensors,
+        delay=hw.delay,
         progress=progress,
     )
 

@@ -8,7 +8,7 @@ simulator. The simulator and friends are imported on first use of these names:
 * :class:`Scenario` (:mod:`acs.verify.scenario`), :class:`SimulationResult`
   (:mod:`acs.verify.result`)
 * :class:`Controller`, :class:`LinearController`, :class:`Measurement`, :class:`Command`,
-  :func:`discretise` (:mod:`acs.hardware.controller`); :func:`pd_controller` (:mod:`acs.verify.pd`)
+  :func:`discretise` (:mod:`acs.hardware.controller`); :func:`pd_controller` (:mod:`acs.design.pid`)
 * :func:`sample_plant`, :func:`closed_loop`, :func:`crossover` (:mod:`acs.verify.sampled`)
 """
 
@@ -28,7 +28,7 @@ _EXPORTS = {
     "Command": "acs.hardware.controller",
     "Discretisation": "acs.hardware.controller",
     "discretise": "acs.hardware.controller",
-    "pd_controller": "acs.verify.pd",
+    "pd_controller": "acs.design.pid",
     "sample_plant": "acs.verify.sampled",
     "closed_loop": "acs.verify.sampled",
     "crossover": "acs.verify.sampled",

@@ -114,10 +114,11 @@ class Checks:
 @dataclass(frozen=True, kw_only=True)
 class PDSpec:
     """The scenario's own controller for runs on a bare model: the PD law of
-    :mod:`acs.verify.pd` at ``sample_period`` (s), gains from the locked inertia at t = 0."""
+    :func:`acs.design.pid.pd_controller` at ``sample_period`` (s), gains from the locked
+    inertia at t = 0. ``zeta``: the damping ratio (the file's ``damping`` key)."""
 
     bandwidth_hz: float
-    damping: float
+    zeta: float
     sample_period: float
     feedforward: bool = False
 

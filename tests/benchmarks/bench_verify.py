@@ -31,10 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
+from acs.design.pid import pd_controller
 from acs.io.model_file import load_model
 from acs.io.scenario_file import load_scenario
 from acs.sim.integrator import IntegrationMethod
-from acs.verify.pd import pd_controller
 from acs.verify.scenario import IntegratorSettings
 from acs.verify.simulator import build_plant, locked_inertia, simulate_closed_loop
 
@@ -79,7 +79,7 @@ def main() -> None:
     ctrl = pd_controller(
         locked_inertia(plant, plant.initial_state()),
         bandwidth_hz=0.03,
-        damping=0.7,
+        zeta=0.7,
         dt=0.1,
         feedforward=True,
     )
@@ -181,7 +181,7 @@ def main() -> None:
     ctrl_n = pd_controller(
         locked_inertia(plant_n, plant_n.initial_state()),
         bandwidth_hz=0.03,
-        damping=0.7,
+        zeta=0.7,
         dt=0.1,
         feedforward=True,
     )

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.design.pid import pd_controller
 from acs.design.spec import Quantity, Requirement
 from acs.errors import AcsInputError
 from acs.io.design_file import load_design
@@ -23,7 +24,6 @@ from acs.io.scenario_file import load_scenario, parse_scenario
 from acs.model.spec import Bus, Spacecraft
 from acs.review import review
 from acs.review.requirements import UNITS, evaluate_scenario_requirement, scenario_value
-from acs.verify.pd import pd_controller
 from acs.verify.result import SimulationResult
 from acs.verify.simulator import simulate_closed_loop
 
@@ -89,7 +89,7 @@ def rigid_slew() -> tuple[SimulationResult, np.ndarray]:
         "metrics": {"settle_band_deg": 0.01},
     }
     scn = parse_scenario(doc, where="s (test)")
-    ctrl = pd_controller(J, bandwidth_hz=0.05, damping=0.7, dt=0.1, feedforward=True)
+    ctrl = pd_controller(J, bandwidth_hz=0.05, zeta=0.7, dt=0.1, feedforward=True)
     res = simulate_closed_loop(sc, scn, ctrl)
     return res, scn.reference.q_target
 
@@ -238,7 +238,7 @@ def test_step_quantities_need_a_manoeuvre() -> None:
     res = simulate_closed_loop(
         sc,
         parse_scenario(doc, where="s (test)"),
-        pd_controller(J, bandwidth_hz=0.05, damping=0.7, dt=0.1),
+        pd_controller(J, bandwidth_hz=0.05, zeta=0.7, dt=0.1),
     )
     m = res.metrics
     assert m.manoeuvre_axis is None and m.settle_band is None

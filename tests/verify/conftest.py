@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.design.pid import pd_controller
 from acs.io.model_file import load_model
 from acs.model.linearise import OperatingPoint, jacobian_second_order, to_state_space, trim
 from acs.model.spec import Spacecraft
-from acs.verify.pd import pd_controller
 from acs.verify.simulator import build_plant, locked_inertia
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,6 +46,4 @@ def pd(
     dt: float = 0.1,
     feedforward: bool = False,
 ):  # noqa: ANN201
-    return pd_controller(
-        J, bandwidth_hz=bandwidth_hz, damping=damping, dt=dt, feedforward=feedforward
-    )
+    return pd_controller(J, bandwidth_hz=bandwidth_hz, zeta=damping, dt=dt, feedforward=feedforward)

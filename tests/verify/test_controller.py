@@ -6,6 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
+from acs.design.pid import PdGains, pd_controller
 from acs.errors import AcsInputError
 from acs.hardware.controller import (
     Command,
@@ -16,7 +17,6 @@ from acs.hardware.controller import (
     discretise,
     measurement_names,
 )
-from acs.verify.pd import pd_controller, pd_gains
 
 
 def meas(y: np.ndarray, names: tuple[str, ...]) -> Measurement:
@@ -33,10 +33,10 @@ def meas(y: np.ndarray, names: tuple[str, ...]) -> Measurement:
 
 def test_pd_is_a_controller_with_its_statespace() -> None:
     J = np.diag([400.0, 500.0, 300.0])
-    c = pd_controller(J, bandwidth_hz=0.05, damping=0.7, dt=0.1, feedforward=True)
+    c = pd_controller(J, bandwidth_hz=0.05, zeta=0.7, dt=0.1, feedforward=True)
     assert isinstance(c, Controller)
     assert c.dt == 0.1 and c.ss.dt == 0.1 and c.ss.nstates == 0
-    Kp, Kd = pd_gains(J, bandwidth_hz=0.05, damping=0.7)
+    Kp, Kd, _ = PdGains.uniform(bandwidth_hz=0.05, zeta=0.7).torque_gains(J)
     wn = 2 * np.pi * 0.05
     np.testing.assert_allclose(Kp, wn**2 * J, rtol=1e-15)
     np.testing.assert_allclose(Kd, 2 * 0.7 * wn * J, rtol=1e-15)
@@ -87,9 +87,9 @@ def test_bad_controllers() -> None:
     with pytest.raises(AcsInputError, match="needs a discrete StateSpace"):
         LinearController(ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]]))
     with pytest.raises(AcsInputError, match="sample period must be > 0"):
-        pd_controller(np.eye(3), bandwidth_hz=0.1, damping=0.7, dt=-0.1)
+        pd_controller(np.eye(3), bandwidth_hz=0.1, zeta=0.7, dt=-0.1)
     with pytest.raises(AcsInputError, match="bandwidth_hz must be > 0"):
-        pd_controller(np.eye(3), bandwidth_hz=0.0, damping=0.7, dt=0.1)
+        pd_controller(np.eye(3), bandwidth_hz=0.0, zeta=0.7, dt=0.1)
     sys = ct.ss(
         np.zeros((0, 0)),
         np.zeros((0, 1)),

@@ -9,11 +9,11 @@ import control as ct
 import numpy as np
 import pytest
 
+from acs.design.pid import pd_controller
 from acs.hardware.actuators import ActuatorSet, IdealTorque
 from acs.hardware.controller import LinearController
 from acs.io.scenario_file import load_scenario
 from acs.model.attitude import IDENTITY, from_rotvec
-from acs.verify.pd import pd_controller
 from acs.verify.reference import HoldReference
 from acs.verify.scenario import InitialConditions, IntegratorSettings, Scenario
 from acs.verify.simulator import (
@@ -37,7 +37,7 @@ ATOL = 1e-14
 def _pd(sc, scn, **kw):  # noqa: ANN001, ANN003, ANN202
     plant, _ = build_plant(sc, gravity_gradient=scn.gravity_gradient, wheels=scn.actuators.wheels)
     J = locked_inertia(plant, plant.initial_state())
-    return pd_controller(J, bandwidth_hz=0.03, damping=0.7, dt=0.1, feedforward=True, **kw)
+    return pd_controller(J, bandwidth_hz=0.03, zeta=0.7, dt=0.1, feedforward=True, **kw)
 
 
 def _filtered_pd(J: np.ndarray) -> LinearController:

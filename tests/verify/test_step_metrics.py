@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from acs.design.pid import pd_controller
 from acs.io.scenario_file import parse_scenario
 from acs.model.spec import Bus, Spacecraft
 from acs.verify.metrics import settling_time, step_response
-from acs.verify.pd import pd_controller
 from acs.verify.simulator import simulate_closed_loop
 
 DEG = math.pi / 180.0
@@ -145,10 +145,10 @@ def _discrete_loop(zeta: float, wn: float, dt: float) -> tuple[np.ndarray, compl
 
 
 def test_flown_pd_step_settles_at_the_closed_form_of_its_sampled_loop() -> None:
-    """A PD law (acs.verify.pd) on a rigid body (acs's model API: a bus, no appendage), ideal
-    torque, perfect sensors, no delay, 100 Hz, stepping 30 deg (a hold with an initial
-    error about an oblique axis; isotropic inertia, so the motion stays on that axis and is
-    exactly linear in the rotation angle).
+    """A PD law (acs.design.pid.pd_controller) on a rigid body (acs's model API: a bus, no
+    appendage), ideal torque, perfect sensors, no delay, 100 Hz, stepping 30 deg (a hold
+    with an initial error about an oblique axis; isotropic inertia, so the motion stays on
+    that axis and is exactly linear in the rotation angle).
 
     The samples equal the exact discrete closed loop (1e-9 rad: the ETDRK4 step on a
     constant-torque interval, round-off); the settling time into 0.05 deg is the first sample
@@ -171,7 +171,7 @@ def test_flown_pd_step_settles_at_the_closed_form_of_its_sampled_loop() -> None:
         "metrics": {"settle_band_deg": 0.05},
     }
     scn = parse_scenario(doc, where="pd_step (test)")
-    ctrl = pd_controller(J, bandwidth_hz=bw_hz, damping=zeta, dt=dt)
+    ctrl = pd_controller(J, bandwidth_hz=bw_hz, zeta=zeta, dt=dt)
     res = simulate_closed_loop(sc, scn, ctrl, delay=0.0)
     m = res.metrics
     assert m.manoeuvre_start == 0.0 and m.manoeuvre_angle == pytest.approx(A, rel=1e-12)
