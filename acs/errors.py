@@ -3,6 +3,10 @@
 Every error a user can provoke with bad input is an :class:`AcsInputError`; the CLI turns it
 into a one-line message and exit code 2. Messages name the file, the field and the offending
 value, e.g. ``models/sat.toml: appendage 'panel': mass must be > 0, got -1.0``.
+
+A computation that fails on input that passed every check (a Riccati solve without a
+stabilising solution, an eigen-solver that does not converge, a non-finite result) is an
+:class:`AcsNumericalError`: not bad input, so the CLI names the cause and exits with code 1.
 """
 
 from __future__ import annotations
@@ -40,3 +44,20 @@ class ModelError(AcsInputError):
 
 class DataFileError(AcsInputError):
     """A data file (NPZ, CSV, Nastran output) is missing, unreadable or malformed."""
+
+
+class AcsNumericalError(AcsError, ArithmeticError):
+    """A numerical computation failed on checked input (exit code 1, not 2).
+
+    Parameters
+    ----------
+    message
+        What failed and why (the solver, the quantity, the non-finite entry).
+    where
+        Optional location prefix (file, model, operation), prepended as ``where: message``.
+    """
+
+    def __init__(self, message: str, *, where: str | None = None) -> None:
+        self.detail = message
+        self.where = where
+        super().__init__(f"{where}: {message}" if where else message)

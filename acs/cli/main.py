@@ -1,8 +1,9 @@
 """``acs`` command-line entry point.
 
 Each sub-command lives in its own module ``acs.cli.<name>`` exposing ``NAME``, ``HELP``,
-``configure(parser)`` and ``run(args) -> int``. Exit codes: 0 success, 1 a failed check,
-2 bad input (one-line message, no traceback).
+``configure(parser)`` and ``run(args) -> int``. Exit codes: 0 success, 1 a failed check or a
+numerical failure (:class:`~acs.errors.AcsNumericalError`, e.g. a Riccati solve without a
+stabilising solution), 2 bad input (one-line message, no traceback).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import threading
 from collections.abc import Sequence
 
 from acs import __version__
-from acs.errors import AcsInputError
+from acs.errors import AcsInputError, AcsNumericalError
 
 #: Sub-command modules, in the order ``acs --help`` lists them.
 COMMANDS = (
@@ -66,12 +67,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         seen.restore()
 
 
+def entry() -> None:
+    """The ``acs`` console script: :func:`main`, then the process ends.
+
+    A Ctrl-C after :func:`main` returned (its outputs are complete by then) but before the
+    interpreter has finished exits 130 quietly too, instead of Python's default
+    ``KeyboardInterrupt`` traceback.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, lambda signum, frame: interrupted(hard=True))
+    sys.exit(main())
+
+
 class _SigintWatch(list):
     """Records SIGINTs (and still raises KeyboardInterrupt); true once one arrived."""
 
     def restore(self) -> None:
         if self.previous is not None:
             signal.signal(signal.SIGINT, self.previous)
+            sys.unraisablehook = self.previous_hook
 
 
 def _watch_sigint() -> _SigintWatch:
@@ -83,8 +97,29 @@ def _watch_sigint() -> _SigintWatch:
             watch.append(signum)
             raise KeyboardInterrupt
 
+        def unraisable(u):  # noqa: ANN001
+            # The KeyboardInterrupt of a SIGINT that landed in a weakref callback or a
+            # __del__ (importlib's module-lock callback, found by the interrupt test) is
+            # "ignored" by Python: printed with a traceback, and the run goes on. Deliver
+            # the interrupt again instead, from a thread a moment later (delivered here, it
+            # would be raised inside this hook and ignored again); it reaches main's handler.
+            if isinstance(u.exc_value, KeyboardInterrupt) and watch:
+                threading.Thread(target=_redeliver_sigint, daemon=True).start()
+                return
+            watch.previous_hook(u)
+
         watch.previous = signal.signal(signal.SIGINT, handler)
+        watch.previous_hook = sys.unraisablehook
+        sys.unraisablehook = unraisable
     return watch
+
+
+def _redeliver_sigint() -> None:
+    import _thread
+    import time
+
+    time.sleep(0.01)  # past the callback that swallowed the first KeyboardInterrupt
+    _thread.interrupt_main(signal.SIGINT)
 
 
 def interrupted(*, hard: bool = False) -> int:
@@ -124,6 +159,20 @@ def _main(argv: Sequence[str] | None) -> int:
     except AcsInputError as exc:
         print(f"acs {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except AcsNumericalError as exc:  # checked input, failed computation: not a user error
+        print(f"acs {args.command}: numerical failure: {exc}", file=sys.stderr)
+        return 1
+    except FloatingPointError as exc:  # numpy under errstate(all="raise"); LinAlgError: below
+        print(f"acs {args.command}: numerical failure: {_origin(exc)}: {exc}", file=sys.stderr)
+        return 1
+    except ValueError as exc:
+        if not _numpy_failure(exc):
+            raise
+        print(
+            f"acs {args.command}: numerical failure: {_origin(exc)}: numpy.linalg: {exc}",
+            file=sys.stderr,
+        )
+        return 1
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of acs
         import os
 
@@ -133,6 +182,23 @@ def _main(argv: Sequence[str] | None) -> int:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         print(f"acs {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
+
+
+def _numpy_failure(exc: BaseException) -> bool:
+    """True for a ``numpy.linalg.LinAlgError`` (a solver that failed, not bad input)."""
+    np = sys.modules.get("numpy")
+    return np is not None and isinstance(exc, np.linalg.LinAlgError)
+
+
+def _origin(exc: BaseException) -> str:
+    """``module.function`` of the innermost acs frame the error passed through."""
+    tb, where = exc.__traceback__, "acs"
+    while tb is not None:
+        name = tb.tb_frame.f_globals.get("__name__", "")
+        if name.startswith("acs.") and not name.startswith("acs.cli.main"):
+            where = f"{name}.{tb.tb_frame.f_code.co_name}"
+        tb = tb.tb_next
+    return where
 
 
 def _show_plausibility_warnings(command: str) -> None:
@@ -154,4 +220,4 @@ def _show_plausibility_warnings(command: str) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -29,7 +29,7 @@ import casadi as ca
 import control as ct
 import numpy as np
 
-from acs.errors import ModelError
+from acs.errors import AcsNumericalError, ModelError
 from acs.model.attitude import from_dcm
 from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
@@ -243,12 +243,38 @@ def jacobian_second_order(plant: NonlinearPlant, op: OperatingPoint, tr: Trim) -
     Mz, Dz, Kz, Bw, _, _ = (np.array(a) for a in chart.f_jac(xi, np.zeros(3 + L.ns), w))
     # Map nonlinear inputs (T, M_e, T_ext, F_ext) onto linear ones (T, M_e, T_dist).
     B = -np.hstack([Bw[:, 0 : 3 + L.nh], Bw[:, 3 + L.nh : 6 + L.nh]])
-    return SecondOrder(M=Mz, D=Dz, K=Kz, B=B)
+    return check_finite(SecondOrder(M=Mz, D=Dz, K=Kz, B=B), plant, "automatic differentiation")
+
+
+def check_finite(so: SecondOrder, plant: NonlinearPlant, route: str) -> SecondOrder:
+    """``so`` unchanged, or :class:`AcsNumericalError` naming the first non-finite entry.
+
+    The inputs were checked finite when the model was read: a NaN or inf here is a failed
+    computation (not bad input), named by matrix, row and column coordinate.
+    """
+    L = plant.layout
+    coords = ["theta_x", "theta_y", "theta_z"]
+    coords += [f"{h}_phi" for h in L.hinge_names]
+    coords += [
+        f"{a}_q{j + 1}" for k, a in enumerate(L.appendage_names) for j in range(L.n_modes[k])
+    ]
+    for name in ("M", "D", "K", "B"):
+        bad = np.argwhere(~np.isfinite(getattr(so, name)))
+        if bad.size:
+            i, j = (int(v) for v in bad[0])
+            col = f"input {j}" if name == "B" else repr(coords[j] if j < len(coords) else j)
+            raise AcsNumericalError(
+                f"linearisation by {route} gave a non-finite {name}[{i}, {j}] "
+                f"(row {coords[i] if i < len(coords) else i!r}, {col}): "
+                f"{getattr(so, name)[i, j]}",
+                where=plant.sc.source or plant.sc.name,
+            )
+    return so
 
 
 def analytic_second_order(plant: NonlinearPlant, tr: Trim) -> SecondOrder:
     """The same from the analytic form (docs/dynamics.md §5)."""
-    return second_order_model(
+    so = second_order_model(
         plant.sc,
         plant.parts,
         tr.s0,
@@ -257,6 +283,7 @@ def analytic_second_order(plant: NonlinearPlant, tr: Trim) -> SecondOrder:
         R_hat=tr.R_hat,
         n2_gg=tr.n2 if plant.gravity_gradient and tr.R_hat is not None else 0.0,
     )
+    return check_finite(so, plant, "the analytic form")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from acs.errors import AcsError, AcsInputError
+from acs.errors import AcsInputError, AcsNumericalError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
 from acs.sim.budget import check_budget
@@ -167,7 +167,7 @@ def _engine(dyn: PlantDynamics, *, h: float, n_steps: int, compile: bool) -> Int
     )
 
 
-class OpenLoopFailure(AcsError):
+class OpenLoopFailure(AcsNumericalError):
     """The integration produced a non-finite state: the time and the state are named."""
 
     def __init__(self, message: str, *, t: float, state: dict[str, float]) -> None:

@@ -36,7 +36,7 @@ OPENLOOP = synth.OPENLOOP_TOML.replace("duration_s = 2.0", "duration_s = 20.0").
 
 def _acs(argv: list[str], cwd: Path) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    code = "import sys; from acs.cli.main import main; sys.exit(main(sys.argv[1:]))"
+    code = "from acs.cli.main import entry; entry()"  # what the `acs` console script runs
     return subprocess.Popen([sys.executable, "-c", code, *argv], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
 
