@@ -63,9 +63,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import scipy.io  # heavy imports only when the command runs (``acs --help`` stays fast)
-
-    from acs.io.atomic import ResultSet
+    # heavy imports only when the command runs (``acs --help`` stays fast)
+    from acs.io.linear_model_file import write_linear_model
     from acs.io.model_file import load_model
     from acs.model.plant import linear_model
 
@@ -86,8 +85,20 @@ def run(args: argparse.Namespace) -> int:
         static_correction=args.static_correction,
     )
     elapsed = time.perf_counter() - t0
+    write_linear_model(out, mat, _arrays(lin))
+    summary = _summary(args, sc.name, lin, reports, files=[str(out), str(mat)])
+    summary["elapsed_s"] = elapsed
+    if args.json:
+        print_json(summary)
+    else:
+        _print_summary(args, summary, lin, reports)
+    return 0
+
+
+def _arrays(lin) -> dict[str, np.ndarray]:  # noqa: ANN001
+    """The arrays of the output files: matrices, signal names, trim."""
     sys = lin.sys
-    arrays = {
+    return {
         "A": np.array(sys.A),
         "B": np.array(sys.B),
         "C": np.array(sys.C),
@@ -98,16 +109,15 @@ def run(args: argparse.Namespace) -> int:
         "trim_inputs": lin.trim.w0,
         "trim_shape": lin.trim.s0,
     }
-    with ResultSet() as rs:  # the .npz and the .mat appear together or not at all
-        np.savez(rs.path(out), **arrays)
-        scipy.io.savemat(
-            rs.path(mat),
-            {k: (v.astype(object) if v.dtype.kind == "U" else v) for k, v in arrays.items()},
-        )
+
+
+def _summary(args, model: str, lin, reports, *, files: list[str]) -> dict:  # noqa: ANN001
+    """The ``--json`` summary (also what the text summary prints)."""
+    sys = lin.sys
     poles = np.linalg.eigvals(np.array(sys.A))
     osc = poles[poles.imag > 1e-9]
-    summary = {
-        "model": sc.name,
+    return {
+        "model": model,
         "operating_point": args.operating_point,
         "formulation": lin.formulation.value,
         "method": lin.method.value,
@@ -120,16 +130,16 @@ def run(args: argparse.Namespace) -> int:
         "elastic_freq_hz": sorted((np.abs(osc) / (2 * np.pi)).tolist()),
         "truncation": [r.to_dict() for r in reports],
         "warnings": list(lin.warnings),
-        "files": [str(out), str(mat)],
-        "elapsed_s": elapsed,
+        "files": files,
     }
-    if args.json:
-        print_json(summary)
-        return 0
+
+
+def _print_summary(args, summary: dict, lin, reports) -> None:  # noqa: ANN001
+    sys = lin.sys
     print(
-        f"{sc.name}: {sys.nstates} states, {sys.ninputs} inputs, {sys.noutputs} outputs "
-        f"({args.operating_point}, {lin.formulation.value}, {lin.method.value}; "
-        f"{1e3 * elapsed:.0f} ms)"
+        f"{summary['model']}: {sys.nstates} states, {sys.ninputs} inputs, {sys.noutputs} "
+        f"outputs ({args.operating_point}, {lin.formulation.value}, {lin.method.value}; "
+        f"{1e3 * summary['elapsed_s']:.0f} ms)"
     )
     for r in reports:
         frac = ", ".join(f"{v:.3f}" for v in r.fraction_t)
@@ -145,5 +155,4 @@ def run(args: argparse.Namespace) -> int:
         print("  holding inputs at the operating point: " + ", ".join(nz))
     for w in lin.warnings:
         print(f"warning: {w}")
-    print(f"  wrote {out} and {mat}")
-    return 0
+    print(f"  wrote {summary['files'][0]} and {summary['files'][1]}")

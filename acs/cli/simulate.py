@@ -31,9 +31,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     # heavy imports only when the command runs (``acs --help`` stays fast)
-    from acs.io.atomic import atomic_path
     from acs.io.model_file import load_model
-    from acs.io.openloop_file import load_openloop
+    from acs.io.openloop_file import load_openloop, write_openloop_csv
     from acs.sim.open_loop import OpenLoopFailure, simulate_open_loop
 
     out = output_path(
@@ -56,8 +55,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     elapsed = time.perf_counter() - t0
     names, data = res.columns()
-    with atomic_path(out) as tmp:
-        np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    write_openloop_csv(out, names, data)
     E, H = res.energy, np.linalg.norm(res.momentum, axis=1)
     summary = {
         "model": sc.name,

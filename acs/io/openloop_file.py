@@ -192,3 +192,27 @@ def load_openloop(path: Path) -> OpenLoopScenario:
     return OpenLoopScenario(
         doc=doc, where=str(path), gravity_gradient=gg, formulation=Formulation(form)
     )
+
+
+def write_openloop_csv(path: Path, names: list[str], data: np.ndarray) -> Path:
+    """Write an open-loop result as CSV, atomically (whole or not at all).
+
+    Parameters
+    ----------
+    path
+        The final ``.csv`` (checked by the caller before the run).
+    names
+        Column names, written as the header line.
+    data
+        ``(rows, len(names))`` values, written with 17 significant digits (round-trips).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    from acs.io.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    return Path(path)
