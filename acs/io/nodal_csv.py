@@ -55,33 +55,7 @@ def read_nodal_csv(path: Path, *, default_zeta: float = DEFAULT_ZETA) -> NodalMo
     """
     path = Path(path)
     where = str(path)
-    text = read_text(path)
-    fields: dict[str, list[float]] = {}
-    body: list[tuple[int, str]] = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        s = line.strip()
-        if not s:
-            continue
-        if s.startswith("#"):
-            m = _CSV_HEADER_LINE.match(s)
-            if m:
-                fields_key = m.group(1)
-                if fields_key not in _CSV_HEADER_FIELDS:
-                    raise DataFileError(
-                        f"line {lineno}: unknown header field {fields_key!r}"
-                        f"{did_you_mean(fields_key, _CSV_HEADER_FIELDS)}; allowed: "
-                        f"{', '.join(_CSV_HEADER_FIELDS)}",
-                        where=where,
-                    )
-                if fields_key in fields:
-                    raise DataFileError(f"line {lineno}: {fields_key} given twice", where=where)
-                # An empty list (``# frequencies_hz =``) is a rigid appendage: no modes.
-                cells = [c.strip() for c in m.group(2).split(",")] if m.group(2).strip() else []
-                fields[fields_key] = [
-                    _csv_float(c, f"line {lineno}: {fields_key}", where) for c in cells
-                ]
-            continue
-        body.append((lineno, line))
+    fields, body = _csv_split(read_text(path), where)
     if "frequencies_hz" not in fields:
         raise DataFileError("missing header line '# frequencies_hz = f1, f2, ...'", where=where)
     if not body:
@@ -95,11 +69,70 @@ def read_nodal_csv(path: Path, *, default_zeta: float = DEFAULT_ZETA) -> NodalMo
                 f"line {lineno}: not readable as CSV ({exc})", where=where
             ) from None
     header = [c.strip() for c in rows[0]]
-    col = _csv_columns(header, n=len(fields["frequencies_hz"]), where=where)
+    n = len(fields["frequencies_hz"])
+    col = _csv_columns(header, n=n, where=where)
     if len(rows) < 2:
         raise DataFileError("no node rows after the column header", where=where)
+    ids, values = _csv_values(rows, body, header, col, where)
+    arrays: dict[str, np.ndarray] = {
+        "node_ids": ids,
+        "positions": values[:, [col["x_m"], col["y_m"], col["z_m"]]],
+        "masses": values[:, col["mass_kg"]],
+        "mode_shapes": _csv_modes(values, col, "t", n),
+        "frequencies_hz": np.array(fields["frequencies_hz"]),
+    }
+    if "jxx_kgm2" in col:
+        j = np.zeros((ids.size, 3, 3))
+        for name, (a, b) in zip(_CSV_J_COLUMNS, _CSV_J_INDEX, strict=True):
+            j[:, a, b] = j[:, b, a] = values[:, col[name]]
+        arrays["rotary_inertia"] = j
+    if "r1_mode1" in col:
+        arrays["mode_rotations"] = _csv_modes(values, col, "r", n)
+    for key in ("damping", "generalised_masses"):
+        if key in fields:
+            arrays[key] = np.array(fields[key])
+    return nodal_from_arrays(arrays, where=where, default_zeta=default_zeta)
 
-    n_nodes, n = len(rows) - 1, len(fields["frequencies_hz"])
+
+def _csv_split(text: str, where: str) -> tuple[dict[str, list[float]], list[tuple[int, str]]]:
+    """The ``# key = v1, v2`` header fields and the other non-empty lines (numbered)."""
+    fields: dict[str, list[float]] = {}
+    body: list[tuple[int, str]] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        s = line.strip()
+        if not s:
+            continue
+        if not s.startswith("#"):
+            body.append((lineno, line))
+            continue
+        m = _CSV_HEADER_LINE.match(s)
+        if not m:
+            continue  # a comment
+        key = m.group(1)
+        if key not in _CSV_HEADER_FIELDS:
+            raise DataFileError(
+                f"line {lineno}: unknown header field {key!r}"
+                f"{did_you_mean(key, _CSV_HEADER_FIELDS)}; allowed: "
+                f"{', '.join(_CSV_HEADER_FIELDS)}",
+                where=where,
+            )
+        if key in fields:
+            raise DataFileError(f"line {lineno}: {key} given twice", where=where)
+        # An empty list (``# frequencies_hz =``) is a rigid appendage: no modes.
+        cells = [c.strip() for c in m.group(2).split(",")] if m.group(2).strip() else []
+        fields[key] = [_csv_float(c, f"line {lineno}: {key}", where) for c in cells]
+    return fields, body
+
+
+def _csv_values(
+    rows: list[list[str]],
+    body: list[tuple[int, str]],
+    header: list[str],
+    col: dict[str, int],
+    where: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Node ids and the ``(nodes, columns)`` values of the rows after the header."""
+    n_nodes = len(rows) - 1
     ids = np.zeros(n_nodes, dtype=np.int64)
     values = np.zeros((n_nodes, len(header)))
     for r, (row, (lineno, _)) in enumerate(zip(rows[1:], body[1:], strict=True)):
@@ -112,25 +145,7 @@ def read_nodal_csv(path: Path, *, default_zeta: float = DEFAULT_ZETA) -> NodalMo
                 ids[r] = _csv_int(cell.strip(), f"line {lineno}: node_id", where)
             else:
                 values[r, c] = _csv_float(cell.strip(), f"line {lineno}: {header[c]}", where)
-
-    arrays: dict[str, np.ndarray] = {
-        "node_ids": ids,
-        "positions": values[:, [col["x_m"], col["y_m"], col["z_m"]]],
-        "masses": values[:, col["mass_kg"]],
-        "mode_shapes": _csv_modes(values, col, "t", n),
-        "frequencies_hz": np.array(fields["frequencies_hz"]),
-    }
-    if "jxx_kgm2" in col:
-        j = np.zeros((n_nodes, 3, 3))
-        for name, (a, b) in zip(_CSV_J_COLUMNS, _CSV_J_INDEX, strict=True):
-            j[:, a, b] = j[:, b, a] = values[:, col[name]]
-        arrays["rotary_inertia"] = j
-    if "r1_mode1" in col:
-        arrays["mode_rotations"] = _csv_modes(values, col, "r", n)
-    for key in ("damping", "generalised_masses"):
-        if key in fields:
-            arrays[key] = np.array(fields[key])
-    return nodal_from_arrays(arrays, where=where, default_zeta=default_zeta)
+    return ids, values
 
 
 def write_nodal_csv(path: Path, modes: NodalModes, *, generalised_masses: bool = False) -> None:

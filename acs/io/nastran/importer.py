@@ -29,6 +29,7 @@ from acs.io.nastran.options import ImportOptions, UnitSystem
 from acs.io.nastran.punch import read_punch
 from acs.io.nastran.results import (
     EffectiveMassTables,
+    EigenvalueTable,
     Eigenvectors,
     MassProperties,
     ResultKey,
@@ -88,6 +89,49 @@ def import_nastran(
 ) -> NastranImport:
     """Read the files and build the appendage data (see the module docstring)."""
     options = options or ImportOptions()
+    results, deck = _read_files(paths)
+    key = _choose_key(results, options)
+    f06s = [r for r in results if r.source.lower().endswith(".f06")]
+    for r in f06s:
+        if key not in r.eigenvalues and (key in r.eigenvectors or not r.eigenvalues):
+            raise _no_table(r)
+    table = _first(r.eigenvalues.get(key) for r in _by_preference(results))
+    vectors = _vectors(results, key)
+    bulk = deck if deck is not None else _echo_bulk(f06s)
+    units = _units(options, bulk, paths)
+    wtmass = _wtmass(options, bulk)
+    meff = _first(r.effective_mass.get(key) for r in _by_preference(results))
+    job = _Job(
+        results=results, key=key, table=table, bulk=bulk, units=units, wtmass=wtmass,
+        options=options, files=tuple(str(p) for p in paths),
+        solver=_first(r.solver or None for r in results) or "",
+        n_in_file=table.n_modes if table is not None else (vectors.n_modes if vectors else 0),
+    )  # fmt: skip
+    if vectors is not None and bulk is None and meff is not None:
+        vectors = None  # no grid positions: the interface model from MEFFMASS instead
+    if vectors is not None:
+        return _nodal_import(job, vectors, meff)
+    return _interface_import(job, meff)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Job:
+    """What both import routes share: the files read and the unit choices."""
+
+    results: list[SolverResults]
+    key: ResultKey
+    table: EigenvalueTable | None  # if any file printed one
+    bulk: BulkModel | None
+    units: UnitSystem
+    wtmass: float
+    options: ImportOptions
+    files: tuple[str, ...]
+    solver: str
+    n_in_file: int
+
+
+def _read_files(paths: Sequence[Path | str]) -> tuple[list[SolverResults], BulkModel | None]:
+    """The solver results files and the (at most one) bulk data deck among ``paths``."""
     if not paths:
         raise AcsInputError("no Nastran files given")
     results: list[SolverResults] = []
@@ -103,69 +147,62 @@ def import_nastran(
         )
     if not results:
         raise AcsInputError("no results file (.f06, .pch or .op2) among the files given")
-    key = _choose_key(results, options)
-    f06s = [r for r in results if r.source.lower().endswith(".f06")]
-    for r in f06s:
-        if key not in r.eigenvalues and (key in r.eigenvectors or not r.eigenvalues):
-            raise _no_table(r)
-    table = _first(r.eigenvalues.get(key) for r in _by_preference(results))
-    vectors = _vectors(results, key)
-    bulk = decks[0] if decks else _echo_bulk(f06s)
-    units = _units(options, bulk, paths)
-    wtmass = _wtmass(options, bulk)
-    gpwg = _mass_table(results, key)
-    meff = _first(r.effective_mass.get(key) for r in _by_preference(results))
-    files = tuple(str(p) for p in paths)
-    solver = _first(r.solver or None for r in results) or ""
-    n_in_file = table.n_modes if table is not None else (vectors.n_modes if vectors else 0)
-    if vectors is not None and bulk is None and meff is not None:
-        vectors = None  # no grid positions: the interface model from MEFFMASS instead
-    if vectors is not None:
-        if bulk is None:
-            raise DataFileError(
-                "the node positions need the bulk data: give the .bdf/.dat deck, or an f06 "
-                "run with ECHO = SORT",
-                where=vectors.source,
-            )
-        nod = nodal_modes(
-            table=table, vectors=vectors, bulk=bulk, units=units, wtmass=wtmass,
-            options=options, gpwg=gpwg,
-        )  # fmt: skip
-        exclude = nod.modes.node_ids == nod.interface_grid
-        total, com, frac = nodal_fractions(nod.modes, exclude)
-        summary = ImportSummary(
-            files=files, kind="nodal", solver=solver, superelement=key.superelement,
-            subcase=key.subcase, units=units.value, wtmass=wtmass,
-            interface_grid=nod.interface_grid, interface_position_m=nod.interface_position_m,
-            n_nodes=int(nod.modes.node_ids.size), nastran_modes=nod.nastran_modes,
-            n_modes_in_file=n_in_file, frequencies_hz=nod.modes.Omega / (2 * np.pi),
-            total_mass_kg=total, centre_of_mass_m=com, effective_mass_fraction=frac,
-            solver_total_fraction=None if meff is None else meff.total_fraction,
-            warnings=_file_warnings(results) + nod.warnings,
-        )  # fmt: skip
-        return NastranImport(modes=nod.modes, interface=None, summary=summary)
+    return results, (decks[0] if decks else None)
+
+
+def _nodal_import(
+    job: _Job, vectors: Eigenvectors, meff: EffectiveMassTables | None
+) -> NastranImport:
+    """Nodal appendage data from the eigenvectors and the deck's grids and masses."""
+    if job.bulk is None:
+        raise DataFileError(
+            "the node positions need the bulk data: give the .bdf/.dat deck, or an f06 "
+            "run with ECHO = SORT",
+            where=vectors.source,
+        )
+    nod = nodal_modes(
+        table=job.table, vectors=vectors, bulk=job.bulk, units=job.units, wtmass=job.wtmass,
+        options=job.options, gpwg=_mass_table(job.results, job.key),
+    )  # fmt: skip
+    exclude = nod.modes.node_ids == nod.interface_grid
+    total, com, frac = nodal_fractions(nod.modes, exclude)
+    summary = ImportSummary(
+        files=job.files, kind="nodal", solver=job.solver, superelement=job.key.superelement,
+        subcase=job.key.subcase, units=job.units.value, wtmass=job.wtmass,
+        interface_grid=nod.interface_grid, interface_position_m=nod.interface_position_m,
+        n_nodes=int(nod.modes.node_ids.size), nastran_modes=nod.nastran_modes,
+        n_modes_in_file=job.n_in_file, frequencies_hz=nod.modes.Omega / (2 * np.pi),
+        total_mass_kg=total, centre_of_mass_m=com, effective_mass_fraction=frac,
+        solver_total_fraction=None if meff is None else meff.total_fraction,
+        warnings=_file_warnings(job.results) + nod.warnings,
+    )  # fmt: skip
+    return NastranImport(modes=nod.modes, interface=None, summary=summary)
+
+
+def _interface_import(job: _Job, meff: EffectiveMassTables | None) -> NastranImport:
+    """Interface appendage data from the MEFFMASS tables (no eigenvectors or no grids)."""
     if meff is None:
-        first = results[0]
+        first = job.results[0]
         cut = "" if first.finished else "; the file stops before END OF JOB (truncated?)"
         raise DataFileError(
             "no eigenvectors and no MEFFMASS tables: request DISPLACEMENT(PRINT) or "
             f"MEFFMASS(PRINT,ALL) (docs/nastran.md){cut}",
             where=f"{first.source}:{first.n_lines}" if first.n_lines else first.source,
         )
-    point, grid, point_note = _interface_point(options, bulk, meff)
+    point, grid, point_note = _interface_point(job.options, job.bulk, meff)
     modes, kept, warnings = interface_modes(
-        meff=meff, table=table, units=units, options=options,
-        interface_point=point, reference_point=_reference_point(meff, bulk),
+        meff=meff, table=job.table, units=job.units, options=job.options,
+        interface_point=point, reference_point=_reference_point(meff, job.bulk),
     )  # fmt: skip
     total, com, frac = interface_fractions(modes)
     summary = ImportSummary(
-        files=files, kind="interface", solver=solver, superelement=key.superelement,
-        subcase=key.subcase, units=units.value, wtmass=wtmass, interface_grid=grid,
-        interface_position_m=point * units.length_m, n_nodes=0, nastran_modes=kept,
-        n_modes_in_file=n_in_file, frequencies_hz=modes.Omega / (2 * np.pi),
+        files=job.files, kind="interface", solver=job.solver, superelement=job.key.superelement,
+        subcase=job.key.subcase, units=job.units.value, wtmass=job.wtmass, interface_grid=grid,
+        interface_position_m=point * job.units.length_m, n_nodes=0, nastran_modes=kept,
+        n_modes_in_file=job.n_in_file, frequencies_hz=modes.Omega / (2 * np.pi),
         total_mass_kg=total, centre_of_mass_m=com, effective_mass_fraction=frac,
         solver_total_fraction=meff.total_fraction,
-        warnings=_file_warnings(results) + point_note + tuple(warnings),
+        warnings=_file_warnings(job.results) + point_note + tuple(warnings),
     )  # fmt: skip
     return NastranImport(modes=None, interface=modes, summary=summary)
 

@@ -219,27 +219,8 @@ def nodal_modes(
     gm, notes = generalised_masses(table, rows, bulk, vectors.source)
     sel = select_modes(vectors.mode, freq, lam, options, where=vectors.source)
     warnings = list(notes) + list(sel.warnings)
-    grid_ids, vals = vectors.grids()
-    if grid_ids.size == 0:
-        raise DataFileError("the eigenvectors have no grid points", where=vectors.source)
-    index = bulk.index()
-    missing = [int(g) for g in grid_ids if int(g) not in index]
-    if missing:
-        raise DataFileError(
-            f"grids {missing[:10]} of the eigenvectors ({vectors.source}) have no GRID card",
-            where=bulk.source,
-        )
+    grid_ids, vals, index = _basic_vectors(vectors, bulk)
     k_rows = np.array([index[int(g)] for g in grid_ids])
-    ougcord = bulk.param("OUGCORD")
-    if ougcord is None or ougcord[0] != "BASIC":
-        axes = bulk.cd_axes[k_rows]  # (g, 3, 3): output directions in basic
-        vals = np.concatenate(
-            [
-                np.einsum("gab,ngb->nga", axes, vals[..., :3]),
-                np.einsum("gab,ngb->nga", axes, vals[..., 3:]),
-            ],
-            axis=2,
-        )
     iface = choose_interface(grid_ids, vals, bulk, options, vectors.source)
     x0 = bulk.positions[index[iface]]
     moving = (
@@ -247,48 +228,16 @@ def nodal_modes(
     )
     if moving:
         warnings.append(f"interface grid {iface} moves in the modes: not cantilever modes about it")
-    m, j, mass_notes = _node_masses(bulk, grid_ids, index, vals, iface)
-    warnings += mass_notes
+    m_si, j_si = _si_masses(bulk, grid_ids, index, vals, iface, units, wtmass, options, gpwg,
+                            warnings)  # fmt: skip
     L, Mu = units.length_m, units.mass_kg
-    m_si = m * wtmass * Mu
-    j_si = j * wtmass * Mu * L**2
-    if options.distributed_mass_kg > 0.0:
-        structural = _structural(grid_ids, vals, bulk, iface)
-        m_si[structural] += options.distributed_mass_kg / np.count_nonzero(structural)
-    if not np.any(m_si > 0.0):
-        if gpwg is not None and gpwg.total_mass > 0.0:
-            structural = _structural(grid_ids, vals, bulk, iface)
-            m_si[structural] = gpwg.total_mass * wtmass * Mu / np.count_nonzero(structural)
-            warnings.append(
-                f"no masses in the bulk data: the GPWG mass ({gpwg.source}) is spread evenly "
-                "over the grids (total mass right, distribution crude)"
-            )
-        else:
-            raise DataFileError(
-                "no CONM2 or element masses for the grids of the eigenvectors: give the deck "
-                "or distributed_mass_kg",
-                where=bulk.source,
-            )
     keep = sel.keep
     scale = 1.0 / np.sqrt(gm[keep] * Mu)
     phi = vals[keep].transpose(1, 2, 0)  # (g, 6, n)
     phi_t = phi[:, :3, :] * scale
     phi_r = phi[:, 3:, :] * (scale / L)
     jb_si = bulk.bending_inertia[k_rows] * wtmass * Mu * L**2
-    use_bending = options.bar_rotary_inertia
-    if use_bending is None:
-        use_bending = False
-        if np.any(jb_si != 0.0) and table is not None and table.generalised_mass is not None:
-            err_without = _modal_mass_error(m_si, j_si, phi_t, phi_r)
-            err_with = _modal_mass_error(m_si, j_si + jb_si, phi_t, phi_r)
-            use_bending = err_with < err_without
-            warnings.append(
-                "bar bending rotary inertia "
-                + ("included" if use_bending else "left out")
-                + f": modal masses then match the printed generalised masses to "
-                f"{min(err_with, err_without):.2g} (other choice {max(err_with, err_without):.2g})"
-            )
-    if use_bending:
+    if _use_bending(options, table, m_si, j_si, jb_si, phi_t, phi_r, warnings):
         j_si = j_si + jb_si
     try:
         modes = NodalModes(
@@ -311,6 +260,105 @@ def nodal_modes(
         interface_position_m=x0 * L,
         warnings=tuple(warnings),
     )
+
+
+def _basic_vectors(vectors: Eigenvectors, bulk: BulkModel) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Grid ids, the eigenvector values in basic axes ``(n, g, 6)``, the deck's grid index.
+
+    Every grid of the eigenvectors needs a GRID card; values printed in the grids' output
+    systems (no ``PARAM,OUGCORD,BASIC``) are rotated to basic.
+    """
+    grid_ids, vals = vectors.grids()
+    if grid_ids.size == 0:
+        raise DataFileError("the eigenvectors have no grid points", where=vectors.source)
+    index = bulk.index()
+    missing = [int(g) for g in grid_ids if int(g) not in index]
+    if missing:
+        raise DataFileError(
+            f"grids {missing[:10]} of the eigenvectors ({vectors.source}) have no GRID card",
+            where=bulk.source,
+        )
+    ougcord = bulk.param("OUGCORD")
+    if ougcord is None or ougcord[0] != "BASIC":
+        axes = bulk.cd_axes[np.array([index[int(g)] for g in grid_ids])]  # (g, 3, 3)
+        vals = np.concatenate(
+            [
+                np.einsum("gab,ngb->nga", axes, vals[..., :3]),
+                np.einsum("gab,ngb->nga", axes, vals[..., 3:]),
+            ],
+            axis=2,
+        )
+    return grid_ids, vals, index
+
+
+def _si_masses(
+    bulk: BulkModel,
+    grid_ids: np.ndarray,
+    index: dict,
+    vals: np.ndarray,
+    iface: int,
+    units: UnitSystem,
+    wtmass: float,
+    options: ImportOptions,
+    gpwg: MassProperties | None,
+    warnings: list[str],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lumped node masses and rotary inertias in SI (kg, kg m^2); notes go to ``warnings``.
+
+    ``distributed_mass_kg`` is spread over the structural grids; a deck without masses
+    falls back on the GPWG total mass (spread evenly, with a warning), else is refused.
+    """
+    m, j, mass_notes = _node_masses(bulk, grid_ids, index, vals, iface)
+    warnings += mass_notes
+    L, Mu = units.length_m, units.mass_kg
+    m_si = m * wtmass * Mu
+    j_si = j * wtmass * Mu * L**2
+    if options.distributed_mass_kg > 0.0:
+        structural = _structural(grid_ids, vals, bulk, iface)
+        m_si[structural] += options.distributed_mass_kg / np.count_nonzero(structural)
+    if not np.any(m_si > 0.0):
+        if gpwg is not None and gpwg.total_mass > 0.0:
+            structural = _structural(grid_ids, vals, bulk, iface)
+            m_si[structural] = gpwg.total_mass * wtmass * Mu / np.count_nonzero(structural)
+            warnings.append(
+                f"no masses in the bulk data: the GPWG mass ({gpwg.source}) is spread evenly "
+                "over the grids (total mass right, distribution crude)"
+            )
+        else:
+            raise DataFileError(
+                "no CONM2 or element masses for the grids of the eigenvectors: give the deck "
+                "or distributed_mass_kg",
+                where=bulk.source,
+            )
+    return m_si, j_si
+
+
+def _use_bending(
+    options: ImportOptions,
+    table: EigenvalueTable | None,
+    m_si: np.ndarray,
+    j_si: np.ndarray,
+    jb_si: np.ndarray,
+    phi_t: np.ndarray,
+    phi_r: np.ndarray,
+    warnings: list[str],
+) -> bool:
+    """Whether to add the bars' bending rotary inertia ``jb_si``: the option, else (when the
+    printed generalised masses allow the comparison) the choice that matches them better."""
+    if options.bar_rotary_inertia is not None:
+        return options.bar_rotary_inertia
+    if not (np.any(jb_si != 0.0) and table is not None and table.generalised_mass is not None):
+        return False
+    err_without = _modal_mass_error(m_si, j_si, phi_t, phi_r)
+    err_with = _modal_mass_error(m_si, j_si + jb_si, phi_t, phi_r)
+    use = err_with < err_without
+    warnings.append(
+        "bar bending rotary inertia "
+        + ("included" if use else "left out")
+        + f": modal masses then match the printed generalised masses to "
+        f"{min(err_with, err_without):.2g} (other choice {max(err_with, err_without):.2g})"
+    )
+    return use
 
 
 def _modal_mass_error(m, j, phi_t, phi_r) -> float:

@@ -149,70 +149,18 @@ def _interpret(tables: list, end: str, source: str) -> SolverResults:
     for name, trailer, blocks in tables:
         where = f"{source}: table {name}"
         if name == "LAMA" and len(blocks) >= 3:
-            ident = np.frombuffer(blocks[1][0], dtype=end + "i4")
-            lama_subcase = int(ident[3]) if ident.size > 3 else 0
-            raw = blocks[2][0]
-            if len(raw) % 28:
-                raise DataFileError("eigenvalue records are not 7 words each", where=where)
-            words = np.frombuffer(raw, dtype=end + "i4").reshape(-1, 7)
-            reals = np.frombuffer(raw, dtype=end + "f4").reshape(-1, 7).astype(np.float64)
-            eigenvalues[ResultKey(0, lama_subcase or 1)] = EigenvalueTable(
-                mode=words[:, 0],
-                extraction_order=words[:, 1],
-                eigenvalue=reals[:, 2],
-                radians=reals[:, 3],
-                cycles=reals[:, 4],
-                generalised_mass=reals[:, 5],
-                generalised_stiffness=reals[:, 6],
-                source=where,
-                row_sources=tuple(f"{where} mode {m}" for m in words[:, 0]),
-            )
+            lama_subcase, table = _lama(blocks, end, where)
+            eigenvalues[ResultKey(0, lama_subcase or 1)] = table
         elif name in _EIGENVECTOR_TABLES:
             _eigenvectors(blocks[1:], end, where, vectors)
         elif name == "OGPWG" and len(blocks) >= 3 and len(blocks[2][0]) >= 78 * 4:
-            v = np.frombuffer(blocks[2][0][: 78 * 4], dtype=end + "f4").astype(np.float64)
-            masses.append(
-                (
-                    ResultKey(0, 1),
-                    MassProperties(
-                        kind="GPWG",
-                        dof_set=None,
-                        reference_point=int(np.frombuffer(blocks[1][0], dtype=end + "i4")[3]),
-                        MO=v[:36].reshape(6, 6),
-                        S=v[36:45].reshape(3, 3),
-                        mass=v[45:57:4],
-                        cg=v[45:57].reshape(3, 4)[:, 1:],
-                        IS=v[57:66].reshape(3, 3),
-                        IQ=v[66:69],
-                        Q=v[69:78].reshape(3, 3),
-                        source=where,
-                    ),
-                )
-            )
+            masses.append((ResultKey(0, 1), _ogpwg(blocks, end, where)))
         elif name in _MATRICES:
             matrices[name] = _matrix(trailer, blocks, end, where)
-    eigenvectors = {}
-    for subcase, by_mode in vectors.items():
-        items = list(by_mode.items())
-        ids = items[0][1][1][:, 0]
-        for mode, (_, rows) in items:
-            if not np.array_equal(rows[:, 0], ids):
-                raise DataFileError(
-                    f"eigenvector {mode} has {rows.shape[0]} points, mode {items[0][0]} has "
-                    f"{ids.size}",
-                    where=f"{source}: subcase {subcase}",
-                )
-        eigenvectors[ResultKey(0, subcase)] = Eigenvectors(
-            mode=np.array([m for m, _ in items]),
-            eigenvalue=np.array([v[0] for _, v in items]),
-            point_id=ids.astype(np.int64),
-            point_type=np.array(
-                [_POINT_TYPES.get(int(t), str(int(t))) for t in items[0][1][1][:, 1]]
-            ),
-            values=np.stack([v[1][:, 2:] for _, v in items]),
-            source=f"{source}: eigenvectors of subcase {subcase}",
-            mode_sources=tuple(f"{source}: subcase {subcase} mode {m}" for m, _ in items),
-        )
+    eigenvectors = {
+        ResultKey(0, subcase): _subcase_vectors(subcase, by_mode, source)
+        for subcase, by_mode in vectors.items()
+    }
     meff = _meffmass(matrices, eigenvalues, source)
     return SolverResults(
         source=source,
@@ -220,6 +168,67 @@ def _interpret(tables: list, end: str, source: str) -> SolverResults:
         eigenvectors=eigenvectors,
         effective_mass={ResultKey(0, lama_subcase or 1): meff} if meff is not None else {},
         mass_properties=tuple(masses),
+    )
+
+
+def _lama(blocks: list[list[bytes]], end: str, where: str) -> tuple[int, EigenvalueTable]:
+    """The LAMA table (real eigenvalues, 7 words a mode) and its subcase (0: none)."""
+    ident = np.frombuffer(blocks[1][0], dtype=end + "i4")
+    subcase = int(ident[3]) if ident.size > 3 else 0
+    raw = blocks[2][0]
+    if len(raw) % 28:
+        raise DataFileError("eigenvalue records are not 7 words each", where=where)
+    words = np.frombuffer(raw, dtype=end + "i4").reshape(-1, 7)
+    reals = np.frombuffer(raw, dtype=end + "f4").reshape(-1, 7).astype(np.float64)
+    return subcase, EigenvalueTable(
+        mode=words[:, 0],
+        extraction_order=words[:, 1],
+        eigenvalue=reals[:, 2],
+        radians=reals[:, 3],
+        cycles=reals[:, 4],
+        generalised_mass=reals[:, 5],
+        generalised_stiffness=reals[:, 6],
+        source=where,
+        row_sources=tuple(f"{where} mode {m}" for m in words[:, 0]),
+    )
+
+
+def _ogpwg(blocks: list[list[bytes]], end: str, where: str) -> MassProperties:
+    """The grid point weight generator table (78 words)."""
+    v = np.frombuffer(blocks[2][0][: 78 * 4], dtype=end + "f4").astype(np.float64)
+    return MassProperties(
+        kind="GPWG",
+        dof_set=None,
+        reference_point=int(np.frombuffer(blocks[1][0], dtype=end + "i4")[3]),
+        MO=v[:36].reshape(6, 6),
+        S=v[36:45].reshape(3, 3),
+        mass=v[45:57:4],
+        cg=v[45:57].reshape(3, 4)[:, 1:],
+        IS=v[57:66].reshape(3, 3),
+        IQ=v[66:69],
+        Q=v[69:78].reshape(3, 3),
+        source=where,
+    )
+
+
+def _subcase_vectors(subcase: int, by_mode: dict, source: str) -> Eigenvectors:
+    """The eigenvectors of one subcase (every mode over the same points)."""
+    items = list(by_mode.items())
+    ids = items[0][1][1][:, 0]
+    for mode, (_, rows) in items:
+        if not np.array_equal(rows[:, 0], ids):
+            raise DataFileError(
+                f"eigenvector {mode} has {rows.shape[0]} points, mode {items[0][0]} has {ids.size}",
+                where=f"{source}: subcase {subcase}",
+            )
+    return Eigenvectors(
+        mode=np.array([m for m, _ in items]),
+        eigenvalue=np.array([v[0] for _, v in items]),
+        point_id=ids.astype(np.int64),
+        point_type=np.array([_POINT_TYPES.get(int(t), str(int(t))) for t in items[0][1][1][:, 1]]),
+        values=np.stack([v[1][:, 2:] for _, v in items]),
+        source=f"{source}: eigenvectors of subcase {subcase}",
+        mode_sources=tuple(f"{source}: subcase {subcase} mode {m}" for m, _ in items),
     )
 
 

@@ -30,52 +30,77 @@ def read_punch(path: Path | str) -> SolverResults:
 
 def parse_punch(lines: list[str], *, source: str = "<pch>") -> SolverResults:
     """Parse punch lines; ``source`` names the file in messages."""
-    # (subcase) -> list of modes: (mode, eigenvalue, title line, ids, types, rows)
-    modes: dict[int, dict[int, tuple[float, int, list[int], list[str], list[list[float]]]]] = {}
-    kind = ""
-    real = False
-    subcase = 1
-    current: tuple[float, int, list[int], list[str], list[list[float]]] | None = None
-    pending: tuple[int, list[float], int] | None = None  # grid waiting for its -CONT-
-    n = len(lines)
-    for i in range(n):
-        rec = lines[i][:_RECORD]
+    state = _PunchParser(source)
+    for i, line in enumerate(lines):
+        rec = line[:_RECORD]
         if rec.startswith("$"):
-            if pending is not None:
-                raise error(source, pending[2] + 1, f"grid {pending[0]} has no -CONT- record")
-            head = rec.strip()
-            if head in ("$EIGENVECTOR", "$DISPLACEMENTS", "$VELOCITY", "$ACCELERATION") or (
-                head.startswith("$ELEMENT") or head.startswith("$SPCF") or head.startswith("$OLOAD")
-            ):
-                kind, current = head, None
-            elif head.startswith("$REAL"):
-                real = head == "$REAL OUTPUT"
-            elif head.startswith("$SUBCASE ID"):
-                m = _SUBCASE.match(head)
-                if m is None:
-                    raise error(source, i + 1, f"malformed subcase line {head!r}")
-                subcase = int(m.group(1))
-            elif head.startswith("$EIGENVALUE") and kind == "$EIGENVECTOR" and real:
-                m = _EIGENVALUE.match(head)
-                if m is None:
-                    raise error(source, i + 1, f"malformed eigenvalue line {head!r}")
-                try:
-                    lam = printed_float(m.group(1))
-                except ValueError:
-                    raise error(source, i + 1, f"malformed eigenvalue {m.group(1)!r}") from None
-                mode = int(m.group(2))
-                by_mode = modes.setdefault(subcase, {})
-                if mode in by_mode:
-                    raise error(source, i + 1, f"mode {mode} of subcase {subcase} appears twice")
-                current = by_mode[mode] = (lam, i, [], [], [])
-            elif head.startswith("$TITLE"):
-                kind, current = "", None
-            continue
-        if current is None or not rec.strip():
-            continue
+            state.header(rec.strip(), i)
+        elif state.current is not None and rec.strip():
+            state.record(rec, i)
+    if state.pending is not None:
+        raise error(
+            source,
+            state.pending[2] + 1,
+            f"file ends before the -CONT- record of grid {state.pending[0]}",
+        )
+    return _results(state.modes, source, len(lines))
+
+
+_Mode = tuple[float, int, list[int], list[str], list[list[float]]]
+
+
+class _PunchParser:
+    """The state of :func:`parse_punch` between records."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        # (subcase) -> mode -> (eigenvalue, title line, ids, types, rows)
+        self.modes: dict[int, dict[int, _Mode]] = {}
+        self.kind = ""
+        self.real = False
+        self.subcase = 1
+        self.current: _Mode | None = None
+        self.pending: tuple[int, list[float], int] | None = None  # grid waiting for -CONT-
+
+    def header(self, head: str, i: int) -> None:
+        """A ``$`` line: the kind of data that follows, the subcase, a mode's eigenvalue."""
+        source = self.source
+        if self.pending is not None:
+            raise error(source, self.pending[2] + 1, f"grid {self.pending[0]} has no -CONT- record")
+        if head in ("$EIGENVECTOR", "$DISPLACEMENTS", "$VELOCITY", "$ACCELERATION") or (
+            head.startswith("$ELEMENT") or head.startswith("$SPCF") or head.startswith("$OLOAD")
+        ):
+            self.kind, self.current = head, None
+        elif head.startswith("$REAL"):
+            self.real = head == "$REAL OUTPUT"
+        elif head.startswith("$SUBCASE ID"):
+            m = _SUBCASE.match(head)
+            if m is None:
+                raise error(source, i + 1, f"malformed subcase line {head!r}")
+            self.subcase = int(m.group(1))
+        elif head.startswith("$EIGENVALUE") and self.kind == "$EIGENVECTOR" and self.real:
+            m = _EIGENVALUE.match(head)
+            if m is None:
+                raise error(source, i + 1, f"malformed eigenvalue line {head!r}")
+            try:
+                lam = printed_float(m.group(1))
+            except ValueError:
+                raise error(source, i + 1, f"malformed eigenvalue {m.group(1)!r}") from None
+            mode = int(m.group(2))
+            by_mode = self.modes.setdefault(self.subcase, {})
+            if mode in by_mode:
+                raise error(source, i + 1, f"mode {mode} of subcase {self.subcase} appears twice")
+            self.current = by_mode[mode] = (lam, i, [], [], [])
+        elif head.startswith("$TITLE"):
+            self.kind, self.current = "", None
+
+    def record(self, rec: str, i: int) -> None:
+        """A data record of the current mode: a grid (then its -CONT-) or a scalar point."""
+        source, current = self.source, self.current
+        assert current is not None
         tok = rec.split()
         if tok[0] == "-CONT-":
-            if pending is None:
+            if self.pending is None:
                 raise error(source, i + 1, "-CONT- record without a grid record before it")
             try:
                 rot = printed_floats(tok[1:])
@@ -83,14 +108,14 @@ def parse_punch(lines: list[str], *, source: str = "<pch>") -> SolverResults:
                 raise error(source, i + 1, f"malformed -CONT- record ({exc})") from None
             if len(rot) != 3:
                 raise error(source, i + 1, f"-CONT- record needs R1 R2 R3, got {len(rot)} values")
-            pid, trans, _ = pending
+            pid, trans, _ = self.pending
             current[2].append(pid)
             current[3].append("G")
             current[4].append(trans + rot)
-            pending = None
-            continue
-        if pending is not None:
-            raise error(source, pending[2] + 1, f"grid {pending[0]} has no -CONT- record")
+            self.pending = None
+            return
+        if self.pending is not None:
+            raise error(source, self.pending[2] + 1, f"grid {self.pending[0]} has no -CONT- record")
         if len(tok) < 3 or not is_int_token(tok[0]) or tok[1] not in ("G", "S", "E"):
             raise error(source, i + 1, f"malformed eigenvector record {rec.rstrip()!r}")
         try:
@@ -100,18 +125,13 @@ def parse_punch(lines: list[str], *, source: str = "<pch>") -> SolverResults:
         if tok[1] == "G":
             if len(vals) != 3:
                 raise error(source, i + 1, f"grid record needs T1 T2 T3, got {len(vals)} values")
-            pending = (int(tok[0]), vals, i)
+            self.pending = (int(tok[0]), vals, i)
         else:
             if len(vals) != 1:
                 raise error(source, i + 1, f"scalar point record needs 1 value, got {len(vals)}")
             current[2].append(int(tok[0]))
             current[3].append(tok[1])
             current[4].append(vals + [0.0] * 5)
-    if pending is not None:
-        raise error(
-            source, pending[2] + 1, f"file ends before the -CONT- record of grid {pending[0]}"
-        )
-    return _results(modes, source, len(lines))
 
 
 def _results(modes: dict, source: str, n_lines: int) -> SolverResults:
