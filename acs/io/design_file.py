@@ -173,7 +173,7 @@ def parse_design(
             f"model: file not found: {top.string('model')!r} (resolved to {model_path})"
         )
     try:
-        plant = _plant(top.sub("plant", _PLANT))
+        plant = _plant(top.sub("plant", _PLANT), _hinge_names(model_path))
         sampling = _sampling(top.sub("sampling", _SAMPLING))
         actuators, sensors = _hardware(top)
         family, controller = _controller(top.sub("controller", _CTRL), actuators, sampling)
@@ -219,7 +219,22 @@ def _schema(top: DesignTable) -> None:
         raise top.error(f"unsupported schema_version {show(v)} (this acs reads {SCHEMA_VERSION})")
 
 
-def _plant(t: DesignTable) -> PlantSpec:
+def _hinge_names(model_path: Path) -> tuple[str, ...] | None:
+    """Names of the model's hinged appendages (None: the model file does not parse; its
+    own reading then says why)."""
+    try:
+        doc = tomllib.loads(model_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    apps = doc.get("appendage", [])
+    if not isinstance(apps, list):
+        return None
+    return tuple(
+        str(a.get("name")) for a in apps if isinstance(a, dict) and a.get("kind") == "hinged"
+    )
+
+
+def _plant(t: DesignTable, hinges: tuple[str, ...] | None = None) -> PlantSpec:
     ref = t.string("reference", default="inertial", choices=[r.value for r in Reference])
     trunc = None
     default = t.optional_string("truncation")
@@ -236,6 +251,10 @@ def _plant(t: DesignTable) -> PlantSpec:
     if t.has("hinge_angles_deg"):
         ht = t.table("hinge_angles_deg")
         for h in ht.data:
+            if hinges is not None and h not in hinges:
+                raise ht.error(
+                    f"{ht.name(h)}: no hinged appendage {h!r} in the model; hinged: {list(hinges)}"
+                )
             angles[h] = ht.number(h) * DEG
     return PlantSpec(
         truncation=trunc,

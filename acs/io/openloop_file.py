@@ -148,15 +148,18 @@ class OpenLoopScenario:
             w[3 + L.nh : 6 + L.nh] = seg.array("disturbance_torque_Nm", (3,), default=np.zeros(3))
             w[6 + L.nh : 9 + L.nh] = seg.array("force_N", (3,), default=np.zeros(3))
             segments.append(InputSegment(t_start=t0, t_end=t1, w=w))
+        duration = top.number("duration_s", positive=True)  # errors name the file (top)
+        output_step = top.number("output_step_s", default=0.1, positive=True)
+        step = top.number("integrator_step_s", default=0.0025, positive=True)
         try:
             run = OpenLoopRun(
                 x0=x0,
-                duration=top.number("duration_s", positive=True),
-                output_step=top.number("output_step_s", default=0.1, positive=True),
-                step=top.number("integrator_step_s", default=0.0025, positive=True),
+                duration=duration,
+                output_step=output_step,
+                step=step,
                 segments=tuple(segments),
             )
-        except AcsInputError as exc:
+        except AcsInputError as exc:  # the grid and step-count checks: not located yet
             raise exc.located(self.where) from None
         return plant, run
 

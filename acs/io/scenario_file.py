@@ -185,6 +185,8 @@ def _parse(doc: object, *, where: str, orbit: object | None, warnings: list[str]
     if delay is not None and not 0.0 <= delay <= 1.0:
         raise top.error(f"delay_samples must be in [0, 1], got {show(delay)}")
     gg = _boolean(top, "gravity_gradient", False)
+    if gg and orbit is None:
+        raise top.error("gravity_gradient = true needs a model with an [orbit]")
 
     def section(key: str) -> Table | None:
         return Table.of(top.data[key], where=f"{where}: {key}", name=key) if top.has(key) else None
@@ -274,11 +276,19 @@ def _reference(t: Table | None, orbit: object | None, warnings: list[str], where
     profile = SlewProfile(
         t.string("profile", default="bang_bang", choices=[p.value for p in SlewProfile])
     )
+    duration = t.number("duration_s", positive=True)
+    with np.errstate(all="ignore"):  # the profile's acceleration ~ angle / T^2
+        finite = bool(np.isfinite(8.0 * np.pi / np.float64(duration) ** 2))
+    if not finite:
+        raise t.error(
+            f"{t.name('duration_s')} = {duration:g} s is too short: the slew's angular "
+            "acceleration (~ angle / duration^2) overflows double precision"
+        )
     return SlewReference(
         q_start=q0,
         q_target=q1,
         start=t.number("start_s", default=0.0, nonnegative=True),
-        duration=t.number("duration_s", positive=True),
+        duration=duration,
         profile=profile,
         coast_fraction=t.number("coast_fraction", default=0.0, nonnegative=True, below=1.0),
     ), q0
