@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from acs.design.errors import DesignError
 from acs.design.plant import OMEGA, THETA, DesignPlant, SampledPlant
 from acs.design.riccati import dlqr
+from acs.errors import AcsNumericalError
 from acs.model.roles import Role
 
 FloatArray = NDArray[np.float64]
@@ -199,8 +200,8 @@ def design_estimator(
     Q = 0.5 * (Q + Q.T)
     try:
         dual = dlqr(Phi.T, C.T, Q, R)
-    except DesignError as exc:
-        raise DesignError(
+    except AcsNumericalError as exc:
+        raise AcsNumericalError(
             f"Kalman estimator: no stabilising Riccati solution (a mode neither observable "
             f"from {list(sensors.measurement_names())} nor stable?): {exc}"
         ) from None

@@ -31,6 +31,7 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from acs.design.errors import DesignError
+from acs.errors import AcsNumericalError
 
 FloatArray = NDArray[np.float64]
 
@@ -119,7 +120,7 @@ def lqr(
     try:
         S = sla.solve_continuous_are(A, B, Q, R, s=N)
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise DesignError(
+        raise AcsNumericalError(
             f"LQR: no stabilising Riccati solution ((A, B) not stabilisable or (Q, A) with an "
             f"unobservable mode on the imaginary axis?): {exc}"
         ) from None
@@ -145,7 +146,7 @@ def dlqr(
     try:
         S = sla.solve_discrete_are(A, B, Q, R, s=N)
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise DesignError(
+        raise AcsNumericalError(
             f"discrete LQR: no stabilising Riccati solution ((A, B) not stabilisable or (Q, A) "
             f"with an unobservable mode on the unit circle?): {exc}"
         ) from None
