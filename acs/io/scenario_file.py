@@ -202,7 +202,7 @@ def _parse(doc: object, *, where: str, orbit: object | None, warnings: list[str]
     actuators = parse_actuators(act) if act is not None else None
     sensors = parse_sensors(sens) if sens is not None else None
     integrator = _integrator(section("integrator"))
-    metrics = _metrics(section("metrics"))
+    metrics = _metrics(section("metrics"), duration)
     checks = _checks(section("checks"))
     del slew_q0
     return Scenario(
@@ -440,9 +440,20 @@ def _integrator(t: Table | None) -> IntegratorSettings:
     )
 
 
-def _metrics(t: Table | None) -> MetricSettings:
+#: At most this many RPE windows over a scenario (each is a pass over its samples): a
+#: window of 1e-300 s would otherwise run for ever.
+MAX_RPE_WINDOWS = 10_000
+
+
+def _metrics(t: Table | None, duration: float) -> MetricSettings:
     if t is None:
         return MetricSettings()
+    w = t.number("rpe_window_s", default=10.0, positive=True)
+    if duration / w > MAX_RPE_WINDOWS:
+        raise t.error(
+            f"{t.name('rpe_window_s')} = {w:g} s would make {duration / w:.3g} RPE windows "
+            f"over duration_s = {duration:g} s (at most {MAX_RPE_WINDOWS})"
+        )
     t.check_keys(("settle_band_deg", "window_start_s", "rpe_window_s", "modal_nodes"))
     nodes: dict[str, tuple[int, ...]] = {}
     if t.has("modal_nodes"):
@@ -464,7 +475,7 @@ def _metrics(t: Table | None) -> MetricSettings:
         window_start=t.number("window_start_s", nonnegative=True)
         if t.has("window_start_s")
         else None,
-        rpe_window=t.number("rpe_window_s", default=10.0, positive=True),
+        rpe_window=w,
         modal_nodes=nodes,
     )
 

@@ -197,6 +197,41 @@ def _check_finite(x: np.ndarray, prev: np.ndarray | None, t: float, names: tuple
     )
 
 
+def _invariants(
+    plant: NonlinearPlant, X: np.ndarray, t: np.ndarray, names: tuple[str, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Total energy and angular momentum at every output sample (both must be finite)."""
+    n = X.shape[0]
+    T, V = (np.array(a).ravel() for a in plant.f_energy.map(n)(X.T))
+    E = T + V
+    H = np.array(plant.f_momentum.map(n)(X.T)).T
+    bad = np.flatnonzero(~np.isfinite(E) | ~np.all(np.isfinite(H), axis=1))
+    if bad.size:
+        k = int(bad[0])
+        raise OpenLoopFailure(
+            "the total energy or angular momentum is not finite (the state overflows the "
+            "energy terms)",
+            t=float(t[k]),
+            state=dict(zip(names, X[k].tolist(), strict=True)),
+        )
+    return E, H
+
+
+def _limit_crossings(plant: NonlinearPlant, X: np.ndarray, t: np.ndarray) -> dict[str, float]:
+    """First time each hinge leaves its ``angle_limits`` (no end stop is modelled)."""
+    L = plant.layout
+    crossings = {}
+    hinged = [p.spec for p in plant.parts if p.spec.hinged]
+    for i, app in enumerate(hinged):
+        if app.phi_limits is None:
+            continue
+        phi = X[:, L.s.start + i]
+        out = np.flatnonzero((phi < app.phi_limits[0]) | (phi > app.phi_limits[1]))
+        if out.size:
+            crossings[app.name] = float(t[out[0]])
+    return crossings
+
+
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
@@ -207,20 +242,8 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     is recomputed from there), so the refresh points are those of one call per sample.
     """
     L = plant.layout
-    n_out = int(round(run.duration / run.output_step))
-    if abs(n_out * run.output_step - run.duration) > 1e-9 * run.duration:
-        raise AcsInputError(
-            f"duration {run.duration} s is not a multiple of output_step {run.output_step} s"
-        )
+    n_out = int(round(run.duration / run.output_step))  # the grid: checked by OpenLoopRun
     sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
-    for seg in run.segments:
-        for tb in (seg.t_start, seg.t_end):
-            kb = tb / run.output_step
-            if abs(kb - round(kb)) > 1e-9 and tb < run.duration:
-                raise AcsInputError(
-                    f"input segment boundary {tb} s is not on the output grid "
-                    f"(step {run.output_step} s)"
-                )
     dyn = plant_dynamics(plant)
     h = run.output_step / sub
     per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
@@ -255,32 +278,9 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
             progress(k, n_out)
     for k in range(n_out + 1):
         W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
-    E = np.empty(n_out + 1)
-    H = np.empty((n_out + 1, 3))
-    fe = plant.f_energy.map(n_out + 1)
-    T, V = (np.array(a).ravel() for a in fe(X.T))
-    E[:] = T + V
-    H[:] = np.array(plant.f_momentum.map(n_out + 1)(X.T)).T
-    bad = np.flatnonzero(~np.isfinite(E) | ~np.all(np.isfinite(H), axis=1))
-    if bad.size:
-        k = int(bad[0])
-        raise OpenLoopFailure(
-            "the total energy or angular momentum is not finite (the state overflows the "
-            "energy terms)",
-            t=float(t[k]),
-            state=dict(zip(names, X[k].tolist(), strict=True)),
-        )
-    crossings = {}
-    hinged = [p.spec for p in plant.parts if p.spec.hinged]
-    for i, app in enumerate(hinged):
-        if app.phi_limits is None:
-            continue
-        phi = X[:, L.s.start + i]
-        out = np.flatnonzero((phi < app.phi_limits[0]) | (phi > app.phi_limits[1]))
-        if out.size:
-            crossings[app.name] = float(t[out[0]])
+    E, H = _invariants(plant, X, t, names)
     return OpenLoopResult(
-        limit_crossings=crossings,
+        limit_crossings=_limit_crossings(plant, X, t),
         t=t,
         x=X,
         w=W,

@@ -70,6 +70,8 @@ CLOSEDLOOP_CASES = [
     ('kind = "hold"', 'kind = "slew"\naxis = [0, 0, 1]\nangle_deg = 1.0\nduration_s = 1e-300',
      "reference: duration_s = 1e-300 s is too short"),
     ("bandwidth_hz = 0.05", "bandwidth_hz = -1", "bandwidth_hz"),
+    # ran for ever (1e300 RPE windows): bounded, the number of windows named
+    ("seed = 1", "seed = 1\n[metrics]\nrpe_window_s = 1e-300", "metrics: rpe_window_s = 1e-300 s would make 2e+300 RPE windows"),
 ]  # fmt: skip
 
 
