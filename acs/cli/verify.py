@@ -11,11 +11,14 @@ Exit status: 0 all checks passed, 1 a check failed or the simulation failed, 2 b
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import json
 import sys
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from acs.cli.common import ProgressBar, add_progress_arg
 from acs.errors import AcsInputError
@@ -154,88 +157,139 @@ def _text_summary(res, paths) -> str:  # noqa: ANN001
     return "\n".join(lines)
 
 
+@dataclass(frozen=True, kw_only=True)
+class _Job:
+    """One flight: the scenario, its controller, hardware (``None``: ideal) and delay."""
+
+    scenario: Any
+    controller: Any
+    actuators: Any
+    sensors: Any
+    delay: int | None
+
+
 def run(args: argparse.Namespace) -> int:
-    from acs.design.pid import pd_controller
+    from acs.io.scenario_file import load_scenario
+
+    sc, design, scenario_paths = _load_target(args)
+    if args.seed is not None and args.seed < 0:
+        raise AcsInputError(f"--seed must be >= 0, got {args.seed}")
+    scenarios = [load_scenario(p, orbit=sc.orbit) for p in scenario_paths]
+    if design is not None:
+        jobs = _design_jobs(sc, design, scenarios)
+    else:
+        jobs = [_pd_job(sc, scn) for scn in scenarios]
+    out_dirs = _check_outputs(args, sc.name, [job.scenario.name for job in jobs])  # before flying
+    if args.controller == "c":
+        from acs.export.sil import c_controller
+
+        jobs = [
+            dataclasses.replace(
+                j, controller=c_controller(j.controller, delay_s=(j.delay or 0.0) * j.controller.dt)
+            )
+            for j in jobs
+        ]
+    summaries, failed = _fly(args, sc, jobs, out_dirs)
+    if args.json:
+        print(json.dumps(summaries if len(summaries) != 1 else summaries[0], indent=2))
+    return 1 if failed else 0
+
+
+def _load_target(args: argparse.Namespace) -> tuple[Any, Any, list[Path]]:
+    """``(spacecraft, design spec or None, scenario paths)`` of a model or design file."""
     from acs.io.model_file import load_model
-    from acs.io.scenario_file import load_scenario, write_result
-    from acs.verify.precedence import flight_hardware
-    from acs.verify.simulator import SimulationFailure, build_plant, locked_inertia
-    from acs.verify.simulator import simulate_closed_loop as simulate
 
     doc = _read_toml(args.target)
-    design = None
     if "bus" in doc:
-        sc = load_model(args.target)
         if not args.scenario:
             raise AcsInputError(
                 "a model file needs --scenario SCENARIO.toml (scenarios of a "
                 "design file run by default)"
             )
-        scenario_paths = list(args.scenario)
-    else:
-        try:
-            mod = importlib.import_module("acs.io.design_file")
-        except ModuleNotFoundError:
-            raise AcsInputError(
-                "not a model file (no [bus] table), and design files are not supported by this "
-                "version (acs.io.design_file is missing)",
-                where=str(args.target),
-            ) from None
-        design = mod.load_design(args.target)
-        sc = load_model(design.model_path)
-        scenario_paths = list(args.scenario or design.scenario_paths)
-    if args.seed is not None and args.seed < 0:
-        raise AcsInputError(f"--seed must be >= 0, got {args.seed}")
-    scenarios = [load_scenario(p, orbit=sc.orbit) for p in scenario_paths]
-    designed = None  # the design, computed once: every flight gets a fresh controller from it
-    if design is not None and scenarios:
-        from acs.design.controller_design import design as design_controller
+        return load_model(args.target), None, list(args.scenario)
+    try:
+        mod = importlib.import_module("acs.io.design_file")
+    except ModuleNotFoundError:
+        raise AcsInputError(
+            "not a model file (no [bus] table), and design files are not supported by this "
+            "version (acs.io.design_file is missing)",
+            where=str(args.target),
+        ) from None
+    design = mod.load_design(args.target)
+    return load_model(design.model_path), design, list(args.scenario or design.scenario_paths)
 
-        designed = design_controller(design, sc)
+
+def _pd_job(sc: Any, scn: Any) -> _Job:
+    """A model file's flight: the scenario's own ``[controller]`` (a PD on the locked inertia)."""
+    from acs.design.pid import pd_controller
+    from acs.verify.simulator import build_plant, locked_inertia
+
+    if scn.controller is None:
+        raise AcsInputError(
+            "no [controller] table: with a model file every scenario needs one (kind = 'pd')",
+            where=scn.source,
+        )
+    actuators = scn.actuators
+    plant, _ = build_plant(
+        sc,
+        gravity_gradient=scn.gravity_gradient,
+        wheels=None if actuators is None else actuators.wheels,
+    )
+    x0 = plant.initial_state(phi=dict(scn.initial.hinge_angles))
+    spec = scn.controller
+    ctrl = pd_controller(
+        locked_inertia(plant, x0),
+        bandwidth_hz=spec.bandwidth_hz,
+        zeta=spec.zeta,
+        dt=spec.sample_period,
+        feedforward=spec.feedforward,
+    )
+    return _Job(
+        scenario=scn, controller=ctrl, actuators=actuators, sensors=scn.sensors, delay=scn.delay
+    )
+
+
+def _design_jobs(sc: Any, design: Any, scenarios: list[Any]) -> list[_Job]:
+    """A design file's flights: designed once, a fresh controller per scenario."""
+    from acs.design.controller_design import design as design_controller
+    from acs.verify.precedence import flight_hardware
+
+    if not scenarios:
+        return []
+    designed = design_controller(design, sc)
     jobs = []
     for scn in scenarios:
-        if design is None:
-            if scn.controller is None:
-                raise AcsInputError(
-                    "no [controller] table: with a model file every scenario "
-                    "needs one (kind = 'pd')",
-                    where=scn.source,
-                )
-            actuators = scn.actuators
-            plant, _ = build_plant(
-                sc,
-                gravity_gradient=scn.gravity_gradient,
-                wheels=None if actuators is None else actuators.wheels,
+        if scn.controller is not None:
+            print(
+                f"acs verify: note: {scn.source}: [controller] ignored, the design "
+                f"{design.name!r} provides the controller",
+                file=sys.stderr,
             )
-            x0 = plant.initial_state(phi=dict(scn.initial.hinge_angles))
-            spec = scn.controller
-            ctrl = pd_controller(
-                locked_inertia(plant, x0),
-                bandwidth_hz=spec.bandwidth_hz,
-                zeta=spec.zeta,
-                dt=spec.sample_period,
-                feedforward=spec.feedforward,
+        hw = flight_hardware(design, scn)  # acs.verify.precedence: the one rule
+        jobs.append(
+            _Job(
+                scenario=scn,
+                controller=designed.new_controller(),
+                actuators=hw.actuators,
+                sensors=hw.sensors,
+                delay=hw.delay,
             )
-            jobs.append((scn, ctrl, scn.actuators, scn.sensors, scn.delay))
-        else:
-            if scn.controller is not None:
-                print(
-                    f"acs verify: note: {scn.source}: [controller] ignored, the design "
-                    f"{design.name!r} provides the controller",
-                    file=sys.stderr,
-                )
-            hw = flight_hardware(design, scn)  # acs.verify.precedence: the one rule
-            jobs.append((scn, designed.new_controller(), hw.actuators, hw.sensors, hw.delay))
-    out_dirs = _check_outputs(args, sc.name, [job[0].name for job in jobs])  # before flying
-    if args.controller == "c":
-        from acs.export.sil import c_controller
+        )
+    return jobs
 
-        jobs = [
-            (scn, c_controller(c, delay_s=(d or 0.0) * c.dt), a, s, d) for scn, c, a, s, d in jobs
-        ]
-    summaries = []
+
+def _fly(
+    args: argparse.Namespace, sc: Any, jobs: list[_Job], out_dirs: dict[str, Path]
+) -> tuple[list[dict[str, Any]], bool]:
+    """Fly every job, write its results, print its summary: ``(summaries, any failed)``."""
+    from acs.io.scenario_file import write_result
+    from acs.verify.simulator import SimulationFailure
+    from acs.verify.simulator import simulate_closed_loop as simulate
+
+    summaries: list[dict[str, Any]] = []
     failed = False
-    for scn, ctrl, act, sens, delay in jobs:
+    for job in jobs:
+        scn = job.scenario
         bar = ProgressBar(f"{scn.name}", mode=args.progress)
         for w in scn.warnings:
             print(f"acs verify: warning: {w}", file=sys.stderr)
@@ -243,10 +297,10 @@ def run(args: argparse.Namespace) -> int:
             res = simulate(
                 sc,
                 scn,
-                ctrl,
-                actuators=act,
-                sensors=sens,
-                delay=delay,
+                job.controller,
+                actuators=job.actuators,
+                sensors=job.sensors,
+                delay=job.delay,
                 seed=args.seed,
                 progress=bar,
             )
@@ -264,6 +318,4 @@ def run(args: argparse.Namespace) -> int:
         summaries.append(summary)
         if not args.json:
             print(_text_summary(res, paths))
-    if args.json:
-        print(json.dumps(summaries if len(summaries) != 1 else summaries[0], indent=2))
-    return 1 if failed else 0
+    return summaries, failed
