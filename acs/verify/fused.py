@@ -27,24 +27,21 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-from acs.hardware.actuators import ActuatorSet, IdealTorque
+from acs.hardware.actuators import IdealTorque
 from acs.hardware.controller import LinearController, command_names
 from acs.hardware.sensors import SensorModel
 from acs.keys import content_key
 from acs.memo import Memo
 from acs.model.attitude import FloatArray
 from acs.sim.integrator import IntervalIntegrator
-from acs.verify.postprocess import (
-    NONFINITE,
-    RunRecord,
-    command_message,
-    loop_record,
-    rate_message,
-)
+from acs.verify.failure import NONFINITE, command_message, rate_message
+from acs.verify.record import RunRecord, loop_record
+from acs.verify.schedule import LoopSetup, Schedule
 
 #: samples per casadi call
 CHUNK = 50
@@ -134,33 +131,19 @@ class _Layout:
         return {k: v[s] for k, s in self.off.items()}
 
 
-def fly_fused(
-    x0: FloatArray,
-    sched,  # noqa: ANN001 - simulator._Schedule
-    *,
-    plant,  # noqa: ANN001
-    cl,  # noqa: ANN001
-    integ: IntervalIntegrator,
-    controller: LinearController,
-    sens: SensorModel,
-    lat_idx: tuple[np.ndarray, np.ndarray, FloatArray] | None,
-    actuators: ActuatorSet,
-    settings,  # noqa: ANN001
-    meas_names: tuple[str, ...],
-    progress: Callable[[float], None] | None,
-    fail: Callable[..., Exception],
-) -> RunRecord:
-    """The sample loop of :func:`acs.verify.simulator._fly`, fused (module docstring).
-    ``fail(message, t=..., x=...)`` builds the simulator's failure exception."""
+@dataclass(frozen=True, kw_only=True)
+class _Tables:
+    """The controller's matrices widened to the whole measurement vector and the command
+    (``mats = [A, B on y, C, D on y, torque rows, hinge rows]``), and what the fused loop
+    needs to hand its final state back."""
 
-    PL, AL = plant.layout, cl.layout
-    t, ref = sched.t, sched.ref
-    n = t.size - 1
-    n_steps = integ.n_steps
-    n_prev = sum(seg.n for seg in integ.segments if seg.which == 0)
-    nx, nwa, nh, nd = AL.nx, AL.nw, PL.nh, AL.nd
-    nm = len(meas_names)
-    controller.check_signals(meas_names, command_names(PL.hinge_names))
+    A: FloatArray
+    B: FloatArray
+    in_idx: np.ndarray
+    mats: list[FloatArray]
+
+
+def _tables(controller: LinearController, nm: int, nh: int) -> _Tables:
     mats, bind = controller.matrices, controller.binding
     A, B, C, D = (np.array(m) for m in (mats.A, mats.B, mats.C, mats.D))  # own, writable
     nc = A.shape[0]
@@ -174,14 +157,38 @@ def fly_fused(
         Th[j, i] = 1.0
     Df = np.zeros((C.shape[0], nm))
     Df[:, in_idx] = D
-    ctrl_mats = [A, Bf, C, Df, Tt, Th]
-    R = 0 if lat_idx is None else _history_length(n_steps, lat_idx)
-    S = _Layout(x=nx, xc=nc, wp=nwa, qh=4, ring=4 * R)
+    return _Tables(A=A, B=B, in_idx=in_idx, mats=[A, Bf, C, Df, Tt, Th])
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Fused:
+    """The layouts of the carried state ``S``, the per-sample input ``P`` and output ``O``,
+    the history length ``R``, and the built functions (``front``: one sample, ``chunk``:
+    :data:`CHUNK` samples)."""
+
+    S: _Layout
+    P: _Layout
+    O: _Layout
+    R: int
+    n_prev: int
+    front: ca.Function
+    chunk: ca.Function
+
+
+def _build(setup: LoopSetup, tab: _Tables) -> _Fused:
+    """The fused functions of this configuration (built once per plant and key)."""
+    plant, integ, sens, actuators = setup.plant, setup.integ, setup.sens, setup.actuators
+    PL, AL = plant.layout, setup.cl.layout
+    n_steps, nh, nd, nm = integ.n_steps, PL.nh, AL.nd, len(setup.meas_names)
+    n_prev = sum(seg.n for seg in integ.segments if seg.which == 0)
+    nc, ny = tab.A.shape[0], tab.mats[2].shape[0]
+    R = 0 if setup.lat_idx is None else _history_length(n_steps, setup.lat_idx)
+    S = _Layout(x=AL.nx, xc=nc, wp=AL.nw, qh=4, ring=4 * R)
     P = _Layout(
         qr=4, wr=3, ar=3, stq=4, stn=1, sf=3, gb=3, ga=3, enc=nh, dist=3 * n_steps,
         rate=nd * n_steps, pcn=nd, e0=R, e1=R, lw=1 if R else 0,
     )  # fmt: skip
-    O = _Layout(s=S.n, y=nm, T=3, H=nh, sat=2, wn=nwa)
+    O = _Layout(s=S.n, y=nm, T=3, H=nh, sat=2, wn=AL.nw)
     st, gy = sens.suite.star_tracker, sens.suite.gyro
     enc = sens.suite.encoder
     key = (
@@ -189,19 +196,54 @@ def fly_fused(
         integ.compiled,
         content_key(actuators),  # exact parameters (repr rounds)
         (st is not None, gy is not None, enc is not None),
-        (R, nc, C.shape[0], n_prev, CHUNK),
-        tuple(meas_names),
+        (R, nc, ny, n_prev, CHUNK),
+        tuple(setup.meas_names),
         tuple(AL.drive_hinges),
     )
+    mats = tab.mats
     front = _front(PL, AL, S, P, actuators, st is not None, gy, enc is not None, plant, n_prev,
-                   n_steps, [m.shape for m in ctrl_mats], R)  # fmt: skip
+                   n_steps, [m.shape for m in mats], R)  # fmt: skip
     chunk = _CHUNKS.get(  # one build per plant object and configuration
         key,
-        lambda: _chunk_function(key, front, integ, S, P, n_steps, ctrl_mats, R),
+        lambda: _chunk_function(key, front, integ, S, P, n_steps, mats, R),
         owner=plant,
     )
+    return _Fused(S=S, P=P, O=O, R=R, n_prev=n_prev, front=front, chunk=chunk)
 
-    # Per-sample inputs (padded to whole chunks with the last sample).
+
+def fly_fused(
+    x0: FloatArray,
+    sched: Schedule,
+    setup: LoopSetup,
+    *,
+    fail: Callable[..., Exception],
+) -> RunRecord:
+    """The sample loop of :func:`acs.verify.sample_loop.fly_per_sample`, fused (module
+    docstring). ``fail(message, t=..., x=...)`` builds the simulator's failure exception."""
+    controller = setup.controller
+    assert isinstance(controller, LinearController) and isinstance(setup.integ, IntervalIntegrator)
+    PL = setup.plant.layout
+    controller.check_signals(setup.meas_names, command_names(PL.hinge_names))
+    tab = _tables(controller, len(setup.meas_names), PL.nh)
+    fz = _build(setup, tab)
+    Pm = _sample_inputs(sched, setup, fz)
+    consts = [np.asfortranarray(m, dtype=float) for m in tab.mats]
+    S = fz.S
+    s = np.zeros(S.n)
+    s[S.off["x"]] = x0
+    s[S.off["qh"]] = x0[0:4]
+    if fz.R:
+        s[S.off["ring"]] = np.tile(x0[0:4], fz.R)
+    Out = _run_chunks(s, Pm, consts, fz, sched, setup, fail)
+    return _record(Out, fz, tab, sched, setup)
+
+
+def _sample_inputs(sched: Schedule, setup: LoopSetup, fz: _Fused) -> FloatArray:
+    """Per-sample inputs, padded to whole chunks with the last sample."""
+    P, sens, lat_idx = fz.P, setup.sens, setup.lat_idx
+    t, ref = sched.t, sched.ref
+    n, n_steps, nh = t.size - 1, setup.integ.n_steps, setup.plant.layout.nh
+    st, gy, enc = sens.suite.star_tracker, sens.suite.gyro, sens.suite.encoder
     n_pad = ((n + 1 + CHUNK - 1) // CHUNK) * CHUNK
     Pm = np.zeros((n_pad, P.n))
     rows = slice(0, n + 1)
@@ -220,31 +262,47 @@ def fly_fused(
     Pm[:n, P.off["dist"]] = sched.dist_mid.reshape(n, -1)
     Pm[:n, P.off["rate"]] = sched.rate_mid.reshape(n, -1)
     Pm[:n, P.off["pcn"]] = sched.phi_cmd[1:]
-    if R:
+    if fz.R:
+        assert lat_idx is not None
         k = np.arange(n + 1)
         Pm[k, P.off["e0"].start + k * n_steps - lat_idx[0]] = 1.0
         Pm[k, P.off["e1"].start + k * n_steps - lat_idx[1]] = 1.0
         Pm[rows, P.off["lw"].start] = lat_idx[2]
     Pm[n + 1 :] = Pm[n]
+    return Pm
 
-    consts = [np.asfortranarray(m, dtype=float) for m in ctrl_mats]
-    buf, ev = chunk.buffer()
-    s_in = np.zeros(S.n)
-    p_in = np.zeros((CHUNK, P.n))
-    s_out = np.zeros(S.n)
-    o_out = np.zeros((CHUNK, O.n))
-    buf.set_arg(0, memoryview(s_in))
-    buf.set_arg(1, memoryview(p_in))
-    for i, m in enumerate(integ._mats + consts):
-        buf.set_arg(2 + i, memoryview(m.reshape(-1, order="F")))
-    buf.set_res(0, memoryview(s_out))
-    buf.set_res(1, memoryview(o_out))
 
-    s = np.zeros(S.n)
-    s[S.off["x"]] = x0
-    s[S.off["qh"]] = x0[0:4]
-    if R:
-        s[S.off["ring"]] = np.tile(x0[0:4], R)
+class _Call:
+    """The chunk function bound to fixed buffers (one casadi call per :meth:`__call__`)."""
+
+    def __init__(self, fz: _Fused, integ: IntervalIntegrator, consts: list[FloatArray]) -> None:
+        buf, self._ev = fz.chunk.buffer()
+        self.s_in = np.zeros(fz.S.n)
+        self.p_in = np.zeros((CHUNK, fz.P.n))
+        self.s_out = np.zeros(fz.S.n)
+        self.o_out = np.zeros((CHUNK, fz.O.n))
+        buf.set_arg(0, memoryview(self.s_in))
+        buf.set_arg(1, memoryview(self.p_in))
+        for i, m in enumerate(integ._mats + consts):
+            buf.set_arg(2 + i, memoryview(m.reshape(-1, order="F")))
+        buf.set_res(0, memoryview(self.s_out))
+        buf.set_res(1, memoryview(self.o_out))
+        self._buf = buf  # keeps the bound buffers alive
+
+    def __call__(self, s: FloatArray, p: FloatArray) -> None:
+        self.s_in[:] = s
+        self.p_in[:] = p
+        self._ev()
+
+
+def _run_chunks(s, Pm, consts, fz: _Fused, sched: Schedule, setup: LoopSetup, fail):  # noqa: ANN001, ANN202
+    """Call the chunk function until the end of the run, checking each chunk in numpy
+    (module docstring); the per-sample outputs ``(n + 1, O.n)``."""
+    integ, settings, progress = setup.integ, setup.settings, setup.progress
+    PL, S, O = setup.plant.layout, fz.S, fz.O
+    t = sched.t
+    n, n_pad, nh = t.size - 1, Pm.shape[0], PL.nh
+    call = _Call(fz, integ, consts)
     Out = np.zeros((n_pad, O.n))
     u0 = PL.u.start
     watch = np.concatenate([np.arange(PL.s.start, PL.s.start + nh), np.arange(u0, u0 + 3 + nh)])
@@ -258,17 +316,15 @@ def fly_fused(
     next_tick = max(1, n // 100)
     while k <= n:
         if relin:
-            w_last = np.array(front(s, Pm[k], *consts)[1]).ravel()
+            w_last = np.array(fz.front(s, Pm[k], *consts)[1]).ravel()
             integ.relinearise(s[xs_], w_last)
             relin = False
-        s_in[:] = s
-        p_in[:] = Pm[k : k + CHUNK] if k + CHUNK <= n_pad else _pad(Pm[k:], CHUNK)
-        ev()
+        call(s, Pm[k : k + CHUNK] if k + CHUNK <= n_pad else _pad(Pm[k:], CHUNK))
         m = min(CHUNK, n + 1 - k)  # valid samples in this chunk: k .. k + m - 1
-        blk = o_out[:m]
-        X_all = o_out[:, O.off["s"]][:, xs_]
+        blk = call.o_out[:m]
+        X_all = call.o_out[:, O.off["s"]][:, xs_]
         X = X_all[:m]
-        x_next = np.vstack([X_all[1:], s_out[xs_][None, :]])[:m]
+        x_next = np.vstack([X_all[1:], call.s_out[xs_][None, :]])[:m]
         n_int = min(m, n - k)  # samples integrated (the last sample is not)
         bad_cmd = ~np.isfinite(blk[:, O.off["T"]]).all(axis=1) | ~np.isfinite(
             blk[:, O.off["H"]]
@@ -300,28 +356,36 @@ def fly_fused(
                 raise fail(NONFINITE, t=float(t[kj]), x=X[j])
             raise fail(rate_message(settings.rate_limit), t=float(t[kj + 1]), x=x_next[j])
         Out[k : k + m] = blk
-        s = s_out.copy()
+        s = call.s_out.copy()
         k += m
         if progress is not None and k >= next_tick and k < n:
             progress(k / n)
             next_tick = k + max(1, n // 100)
     if progress is not None:
         progress(1.0)
+    return Out[: n + 1]
 
-    Out = Out[: n + 1]
+
+def _record(
+    Out: FloatArray, fz: _Fused, tab: _Tables, sched: Schedule, setup: LoopSetup
+) -> RunRecord:
+    """The :class:`RunRecord` of the fused run; the controller gets its final state."""
+    S, O, AL = fz.S, fz.O, setup.cl.layout
+    n = sched.t.size - 1
+    xs_ = S.off["x"]
     Xr = Out[:, O.off["s"]][:, xs_]
     Y = Out[:, O.off["y"]]
     W_new = Out[:, O.off["wn"]]
-    W_eff = Out[:, O.off["s"]][:, S.off["wp"]] if n_prev else W_new.copy()
-    if n_prev:
+    W_eff = Out[:, O.off["s"]][:, S.off["wp"]] if fz.n_prev else W_new.copy()
+    if fz.n_prev:
         W_eff = W_eff.copy()
     W_eff[:, AL.T_ext] = sched.dist_t
     W_eff[:n, AL.phi_c_rate] = sched.rate_mid[:, 0]
     xc_n = Out[n, O.off["s"]][S.off["xc"]]
-    controller.restore_state(A @ xc_n + B @ Y[n][in_idx])
+    setup.controller.restore_state(tab.A @ xc_n + tab.B @ Y[n][tab.in_idx])
     sat = Out[:, O.off["sat"]]
     return loop_record(
-        sched, sens, meas_names, X=Xr, Y=Y, W_eff=W_eff, W_new=W_new,
+        sched, setup.sens, setup.meas_names, X=Xr, Y=Y, W_eff=W_eff, W_new=W_new,
         T_dem=Out[:, O.off["T"]], H_cmd=Out[:, O.off["H"]], tsat=sat[:, 0].copy(),
         msat=sat[:, 1].copy(),
     )  # fmt: skip

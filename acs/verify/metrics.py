@@ -29,6 +29,10 @@ resolved to one sample period ``dt``, as MATLAB's and python-control's ``stepinf
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
 import numpy as np
 
 from acs.model.attitude import FloatArray
@@ -105,85 +109,133 @@ def _saturation(t: FloatArray, flags: FloatArray, dt: float) -> tuple[float, flo
     return float(np.count_nonzero(on) * dt), float(t[np.argmax(on)])
 
 
+@dataclass(frozen=True, kw_only=True)
+class Manoeuvre:
+    """The manoeuvre of a run (module docstring): angle ``A`` (rad), unit ``axis`` (``None``
+    without one), ``start`` ``t0`` and ``end`` (s)."""
+
+    angle: float
+    axis: FloatArray | None
+    start: float
+    end: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class PointingSignals:
+    """The pointing histories of a run: sample times ``t`` (s) and period ``dt``; tracking
+    error ``theta`` and error to the final target ``target_error`` ``rotvec(q_f^-1 q)``
+    (n, 3) rad; the pointing nodes' errors (n, 3) by name; the peak modal deflection
+    ``(m, node id)`` per appendage."""
+
+    t: FloatArray
+    dt: float
+    theta: FloatArray
+    target_error: FloatArray
+    nodes: Mapping[str, FloatArray] = field(default_factory=dict)
+    deflection: Mapping[str, tuple[float, int]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ActuationSignals:
+    """The actuation histories of a run: body torque demand (n, 3) N m; wheel torque command,
+    momentum and speed (n, n_wheels; ``None`` without wheels); drive torque and hinge
+    tracking error per driven hinge (n,); saturation flags (n,) 0/1."""
+
+    torque_demand: FloatArray
+    torque_saturated: FloatArray
+    momentum_saturated: FloatArray
+    drive_saturated: FloatArray
+    wheel_tau: FloatArray | None = None
+    wheel_h: FloatArray | None = None
+    wheel_speed: FloatArray | None = None
+    drive_torque: Mapping[str, FloatArray] = field(default_factory=dict)
+    hinge_tracking: Mapping[str, FloatArray] = field(default_factory=dict)
+
+
 def compute_metrics(
-    *,
-    t: FloatArray,
-    dt: float,
-    theta: FloatArray,
-    target_error: FloatArray,
-    manoeuvre_angle: float,
-    manoeuvre_axis: FloatArray | None,
-    manoeuvre_start: float,
-    manoeuvre_end: float,
+    pointing: PointingSignals,
+    manoeuvre: Manoeuvre,
+    actuation: ActuationSignals,
     settings: MetricSettings,
-    nodes: dict[str, FloatArray],
-    deflection: dict[str, tuple[float, int]],
-    torque_demand: FloatArray,
-    wheel_tau: FloatArray | None,
-    wheel_h: FloatArray | None,
-    wheel_speed: FloatArray | None,
-    drive_torque: dict[str, FloatArray],
-    hinge_tracking: dict[str, FloatArray],
-    torque_saturated: FloatArray,
-    momentum_saturated: FloatArray,
-    drive_saturated: FloatArray,
 ) -> Metrics:
-    """The :class:`Metrics` of a run (module docstring). ``theta`` (n, 3): tracking error;
-    ``target_error`` (n, 3): error to the final target ``rotvec(q_f^-1 q)``."""
+    """The :class:`Metrics` of a run (module docstring)."""
     band: float | None
     if settings.settle_band is not None:
         band = settings.settle_band
-    elif manoeuvre_angle > 0.0:
-        band = 0.02 * manoeuvre_angle
+    elif manoeuvre.angle > 0.0:
+        band = 0.02 * manoeuvre.angle
     else:
         band = None  # a hold without a manoeuvre: settling is not defined
+    start = manoeuvre.end if settings.window_start is None else settings.window_start
+    return Metrics(
+        **_manoeuvre_metrics(pointing, manoeuvre, band),
+        **_pointing_metrics(pointing, start, settings.rpe_window),
+        **_actuation_metrics(pointing.t, pointing.dt, actuation),
+    )
+
+
+def _manoeuvre_metrics(p: PointingSignals, m: Manoeuvre, band: float | None) -> dict[str, Any]:
+    """Settling and step-response metrics."""
+    t = p.t
     settling = tracking = None
     if band is not None:
-        settling = settling_time(t, target_error, band, manoeuvre_start)
-        tracking = settling_time(t, theta, band, manoeuvre_end)
+        settling = settling_time(t, p.target_error, band, m.start)
+        tracking = settling_time(t, p.theta, band, m.end)
     overshoot = rise = peak_time = None
-    if manoeuvre_axis is not None and manoeuvre_angle > 0.0:
+    if m.axis is not None and m.angle > 0.0:
         overshoot, rise, peak_time = step_response(
-            t, target_error, angle=manoeuvre_angle, axis=manoeuvre_axis, start=manoeuvre_start
+            t, p.target_error, angle=m.angle, axis=m.axis, start=m.start
         )
-    start = manoeuvre_end if settings.window_start is None else settings.window_start
-    rpe_w = settings.rpe_window
-    bus = pointing_stats(t, theta, start, rpe_w)
-    node_stats = {k: pointing_stats(t, v, start, rpe_w) for k, v in nodes.items()}
-    ts, tf = _saturation(t, torque_saturated, dt)
-    ms, mf = _saturation(t, momentum_saturated, dt)
-    ds, _ = _saturation(t, drive_saturated, dt)
-
-    def rms(a: FloatArray) -> float:
-        return float(np.sqrt(np.mean(a**2)))
-
-    return Metrics(
-        manoeuvre_angle=float(manoeuvre_angle),
-        manoeuvre_axis=None if manoeuvre_axis is None else tuple(float(v) for v in manoeuvre_axis),  # type: ignore[arg-type]
-        manoeuvre_start=float(manoeuvre_start),
-        manoeuvre_end=float(manoeuvre_end),
+    return dict(
+        manoeuvre_angle=float(m.angle),
+        manoeuvre_axis=None if m.axis is None else tuple(float(v) for v in m.axis),
+        manoeuvre_start=float(m.start),
+        manoeuvre_end=float(m.end),
         settle_band=band,
         settling_time=settling,
         tracking_settling_time=tracking,
         overshoot=overshoot,
         rise_time=rise,
         peak_time=peak_time,
-        bus=bus,
-        nodes=node_stats,
-        window=(float(start), float(t[-1]), float(rpe_w)),
-        peak_modal_deflection=deflection,
-        torque_peak=tuple(float(v) for v in np.max(np.abs(torque_demand), axis=0)),  # type: ignore[arg-type]
-        torque_rms=tuple(float(v) for v in np.sqrt(np.mean(torque_demand**2, axis=0))),  # type: ignore[arg-type]
-        wheel_torque_peak=None if wheel_tau is None else float(np.max(np.abs(wheel_tau))),
-        wheel_torque_rms=None if wheel_tau is None else rms(wheel_tau),
-        wheel_momentum_peak=None if wheel_h is None else float(np.max(np.abs(wheel_h))),
-        wheel_speed_peak=None if wheel_speed is None else float(np.max(np.abs(wheel_speed))),
-        drive_torque_peak={k: float(np.max(np.abs(v))) for k, v in drive_torque.items()},
-        drive_torque_rms={k: rms(v) for k, v in drive_torque.items()},
+    )
+
+
+def _pointing_metrics(p: PointingSignals, start: float, rpe_w: float) -> dict[str, Any]:
+    """Bus and node pointing statistics over the window from ``start``."""
+    return dict(
+        bus=pointing_stats(p.t, p.theta, start, rpe_w),
+        nodes={k: pointing_stats(p.t, v, start, rpe_w) for k, v in p.nodes.items()},
+        window=(float(start), float(p.t[-1]), float(rpe_w)),
+        peak_modal_deflection=dict(p.deflection),
+    )
+
+
+def _actuation_metrics(t: FloatArray, dt: float, a: ActuationSignals) -> dict[str, Any]:
+    """Torque, wheel and drive peaks and RMS values; saturation times."""
+    ts, tf = _saturation(t, a.torque_saturated, dt)
+    ms, mf = _saturation(t, a.momentum_saturated, dt)
+    ds, _ = _saturation(t, a.drive_saturated, dt)
+
+    def rms(v: FloatArray) -> float:
+        return float(np.sqrt(np.mean(v**2)))
+
+    def peak(v: FloatArray | None) -> float | None:
+        return None if v is None else float(np.max(np.abs(v)))
+
+    T = a.torque_demand
+    return dict(
+        torque_peak=tuple(float(v) for v in np.max(np.abs(T), axis=0)),
+        torque_rms=tuple(float(v) for v in np.sqrt(np.mean(T**2, axis=0))),
+        wheel_torque_peak=peak(a.wheel_tau),
+        wheel_torque_rms=None if a.wheel_tau is None else rms(a.wheel_tau),
+        wheel_momentum_peak=peak(a.wheel_h),
+        wheel_speed_peak=peak(a.wheel_speed),
+        drive_torque_peak={k: float(np.max(np.abs(v))) for k, v in a.drive_torque.items()},
+        drive_torque_rms={k: rms(v) for k, v in a.drive_torque.items()},
         torque_saturation_time=ts,
         torque_saturation_first=tf,
         momentum_saturation_time=ms,
         momentum_saturation_first=mf,
         drive_saturation_time=ds,
-        hinge_tracking_peak={k: float(np.max(np.abs(v))) for k, v in hinge_tracking.items()},
+        hinge_tracking_peak={k: float(np.max(np.abs(v))) for k, v in a.hinge_tracking.items()},
     )
