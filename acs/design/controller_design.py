@@ -13,8 +13,8 @@ linear equivalent).
 PD + notch design steps: (1) roll-off; (2) the bandwidth, given or from the target
 rigid-body phase margin with the current filters; (3) automatic notches at the coupled
 flexible modes (:mod:`acs.design.placement`) plus the explicit ones; (4) repeat 2-3 until
-the notch set stops changing (at most 4 rounds), so the bandwidth accounts for the notches'
-phase cost at crossover.
+the bandwidth settles (0.1 %, at most 6 rounds), then place once more with the final gains,
+so the bandwidth accounts for the notches' phase cost at crossover.
 """
 
 from __future__ import annotations
@@ -334,8 +334,8 @@ def _estimator(
     return design_estimator(plant, sampled, sensors=sensors, noise=opts.noise)
 
 
-def _design_pd(spec: DesignSpec, c: PdNotchSpec, plant: DesignPlant) -> PdNotchDetails:
-    dt, delay = spec.sampling.dt, spec.sampling.delay
+def _explicit_chains(c: PdNotchSpec, dt: float) -> tuple[FilterChain, FilterChain, FilterChain]:
+    """Per axis: the roll-off and the design file's explicit notches (below Nyquist)."""
     nyq = 0.5 / dt
     base = FilterChain()
     if c.rolloff_hz is not None:
@@ -353,9 +353,15 @@ def _design_pd(spec: DesignSpec, c: PdNotchSpec, plant: DesignPlant) -> PdNotchD
             )
         for ax in ns.axes:
             explicit[ax] = FilterChain(sections=explicit[ax].sections + (ns.notch,))
+    return explicit[0], explicit[1], explicit[2]
+
+
+def _design_pd(spec: DesignSpec, c: PdNotchSpec, plant: DesignPlant) -> PdNotchDetails:
+    """The PD + notch design steps (module docstring)."""
+    dt, delay = spec.sampling.dt, spec.sampling.delay
     J = plant.J
     J_dec = J if c.decoupling is Decoupling.INERTIA else np.diag(np.diag(J))
-    base_chains = (explicit[0], explicit[1], explicit[2])
+    base_chains = _explicit_chains(c, dt)
     chains = base_chains
     placement = None
 

@@ -335,27 +335,14 @@ def review_design(
     verification scenarios, already read; ``progress(stage, fraction)`` is called as the
     stages complete; ``designed``: ``design(spec, sc)`` already computed (not redone)."""
     s = settings or ReviewSettings()
-    say = progress or (lambda stage, fraction: None)
-    timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-
-    def mark(stage: str, fraction: float) -> None:
-        timings[stage] = time.perf_counter() - t0 - sum(timings.values())
-        say(stage, fraction)
-
-    say("design", 0.0)
+    clock = _Stages(progress)
+    clock.say("design", 0.0)
     d = designed if designed is not None else design(spec, sc)  # the flights fly this one
-    mark("design", 0.1)
+    clock.mark("design", 0.1)
     plant = d.continuous_loop_plant()
     loop = design_loop(d, plant, d.plant.dispersion_shares())
-    disp = _dispersions(spec)
-    a = _analyse_nominal(loop, disp[0])
-    flexible: dict[float, tuple[ModeStabilisation, ...]] = {}
-    if a.stability.stable and a.flexible is not None:
-        flexible[disp[0]] = a.flexible
-        for x in disp[1:]:
-            flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
-    mark("analysis", 0.3)
+    a, flexible = _nominal(loop, _dispersions(spec))
+    clock.mark("analysis", 0.3)
     checks = [_stability("stable-design-plant", "design plant", a)]
     full = None
     if s.full_model:
@@ -364,76 +351,149 @@ def review_design(
             settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
         )
         checks.append(_stability("stable-full-model", "full linear model", full))
-    mark("full model", 0.45)
-    sweep = None
+    clock.mark("full model", 0.45)
+    sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
+    clock.mark("hinge sweep", 0.55)
+    dispersion = _dispersion_sweep(d, sc, s) if s.dispersion_sweep and a.stability.stable else None
+    clock.mark("dispersion sweep", 0.62)
+    step = (
+        _step(d, sc, loop, list(plant.state_labels), s)
+        if s.step_deg > 0 and a.stability.stable
+        else None
+    )
+    clock.mark("step", 0.65)
+    flights = _flights(d, sc, scenarios, clock.say) if s.fly else []
+    clock.mark("flights", 0.95)
+    results = _requirements(spec, s, a, flexible, sweep, flights)
+    clock.mark("requirements", 1.0)
+    return DesignReview(
+        spec=spec,
+        design=d,
+        loop=loop,
+        analysis=a,
+        flexible=flexible,
+        full=full,
+        sweep=sweep,
+        sweep_hinges=hinged if sweep is not None else (),
+        dispersion=dispersion,
+        step=step,
+        flights=tuple(flights),
+        requirements=tuple(results),
+        checks=tuple(checks),
+        timings=clock.timings,
+    )
+
+
+class _Stages:
+    """Progress reports and the wall time of each stage of a review."""
+
+    def __init__(self, progress: Progress | None) -> None:
+        self.say: Progress = progress or (lambda stage, fraction: None)
+        self.timings: dict[str, float] = {}
+        self._t0 = time.perf_counter()
+
+    def mark(self, stage: str, fraction: float) -> None:
+        self.timings[stage] = time.perf_counter() - self._t0 - sum(self.timings.values())
+        self.say(stage, fraction)
+
+
+def _nominal(
+    loop: FeedbackLoop, disp: list[float]
+) -> tuple[LoopAnalysis, dict[float, tuple[ModeStabilisation, ...]]]:
+    """The nominal analysis (first dispersion) and the flexible-mode assessment at every
+    dispersion the requirements name (none for an unstable loop)."""
+    a = _analyse_nominal(loop, disp[0])
+    flexible: dict[float, tuple[ModeStabilisation, ...]] = {}
+    if a.stability.stable and a.flexible is not None:
+        flexible[disp[0]] = a.flexible
+        for x in disp[1:]:
+            flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
+    return a, flexible
+
+
+def _hinge_sweep(
+    d: ControllerDesign, spec: DesignSpec, sc: Spacecraft, s: ReviewSettings, a: LoopAnalysis
+) -> tuple[SweepResult | None, tuple[str, ...]]:
+    """The margins over the hinge angle (every hinge at once) and the hinges swept."""
     hinged = tuple(ap.name for ap in sc.appendages if ap.hinged)
     over = [r for r in spec.requirements if r.params.get("over") == "hinge_angles"]
     if over and not hinged:
         raise AcsInputError(
             f"requirement {over[0].id!r}: over = 'hinge_angles', but the model has no hinge"
         )
-    if (s.hinge_sweep or over) and s.hinge_sweep_deg and hinged and a.stability.stable:
-        # every hinge at the same angle: the arrays of one drive axis turn together
+    if not ((s.hinge_sweep or over) and s.hinge_sweep_deg and hinged and a.stability.stable):
+        return None, hinged
 
-        def build(angle: float) -> FeedbackLoop:
-            return design_loop(
-                d, d.continuous_loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle))
-            )
-
-        sweep = margin_sweep(
-            build,
-            np.radians(s.hinge_sweep_deg),
-            parameters=("hinge_angle_rad",),
-            settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
-            keep_analyses=bool(over),
+    # every hinge at the same angle: the arrays of one drive axis turn together
+    def build(angle: float) -> FeedbackLoop:
+        return design_loop(
+            d, d.continuous_loop_plant_at(sc, hinge_angles=dict.fromkeys(hinged, angle))
         )
-    mark("hinge sweep", 0.55)
-    dispersion = None
-    if s.dispersion_sweep and a.stability.stable:
 
-        def build_dispersed(freq_scale: float, zeta_scale: float) -> FeedbackLoop:
-            moved = dispersed(sc, freq_scale=freq_scale, zeta_scale=zeta_scale)
-            return design_loop(d, d.continuous_loop_plant_at(moved))
-
-        dispersion = margin_sweep(
-            build_dispersed,
-            list(s.dispersion_sweep),
-            parameters=("freq_scale", "zeta_scale"),
-            settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
-        )
-    mark("dispersion sweep", 0.62)
-    step = (
-        _step(d, sc, loop, list(plant.state_labels), s)
-        if s.step_deg > 0 and a.stability.stable
-        else None
+    sweep = margin_sweep(
+        build,
+        np.radians(s.hinge_sweep_deg),
+        parameters=("hinge_angle_rad",),
+        settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+        keep_analyses=bool(over),
     )
-    mark("step", 0.65)
+    return sweep, hinged
+
+
+def _dispersion_sweep(d: ControllerDesign, sc: Spacecraft, s: ReviewSettings) -> SweepResult:
+    """The margins over the modal frequency/damping dispersion grid."""
+
+    def build_dispersed(freq_scale: float, zeta_scale: float) -> FeedbackLoop:
+        moved = dispersed(sc, freq_scale=freq_scale, zeta_scale=zeta_scale)
+        return design_loop(d, d.continuous_loop_plant_at(moved))
+
+    return margin_sweep(
+        build_dispersed,
+        list(s.dispersion_sweep),
+        parameters=("freq_scale", "zeta_scale"),
+        settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+    )
+
+
+def _flights(
+    d: ControllerDesign, sc: Spacecraft, scenarios: Sequence[Scenario], say: Progress
+) -> list[Flight]:
+    """Every verification scenario flown with a fresh controller of ``d`` (a failed
+    simulation is a flight with its failure)."""
     flights = []
-    if s.fly:
-        for k, scn in enumerate(scenarios):
-            tf = time.perf_counter()
-            try:
-                res = fly(
-                    d,
-                    sc,
-                    scn,
-                    progress=lambda f, k=k: say(
-                        f"fly {scenarios[k].name}", 0.65 + 0.3 * (k + f) / len(scenarios)
-                    ),
+    for k, scn in enumerate(scenarios):
+        tf = time.perf_counter()
+        try:
+            res = fly(
+                d,
+                sc,
+                scn,
+                progress=lambda f, k=k: say(
+                    f"fly {scenarios[k].name}", 0.65 + 0.3 * (k + f) / len(scenarios)
+                ),
+            )
+            flights.append(Flight(scenario=scn.name, result=res, wall_s=time.perf_counter() - tf))
+        except SimulationFailure as exc:
+            flights.append(
+                Flight(
+                    scenario=scn.name,
+                    result=None,
+                    failure=str(exc),
+                    wall_s=time.perf_counter() - tf,
                 )
-                flights.append(
-                    Flight(scenario=scn.name, result=res, wall_s=time.perf_counter() - tf)
-                )
-            except SimulationFailure as exc:
-                flights.append(
-                    Flight(
-                        scenario=scn.name,
-                        result=None,
-                        failure=str(exc),
-                        wall_s=time.perf_counter() - tf,
-                    )
-                )
-    mark("flights", 0.95)
+            )
+    return flights
+
+
+def _requirements(
+    spec: DesignSpec,
+    s: ReviewSettings,
+    a: LoopAnalysis,
+    flexible: Mapping[float, tuple[ModeStabilisation, ...]],
+    sweep: SweepResult | None,
+    flights: Sequence[Flight],
+) -> list[RequirementResult]:
+    """Every requirement of ``spec`` evaluated on the loop analysis or its flight."""
     flown = {f.scenario: f for f in flights}
     results = []
     for r in spec.requirements:
@@ -453,23 +513,7 @@ def review_design(
                 f"requirement {r.id!r}: scenario {r.scenario!r} was not flown; flown: "
                 f"{', '.join(flown) or '(none)'}"
             )
-    mark("requirements", 1.0)
-    return DesignReview(
-        spec=spec,
-        design=d,
-        loop=loop,
-        analysis=a,
-        flexible=flexible,
-        full=full,
-        sweep=sweep,
-        sweep_hinges=hinged if sweep is not None else (),
-        dispersion=dispersion,
-        step=step,
-        flights=tuple(flights),
-        requirements=tuple(results),
-        checks=tuple(checks),
-        timings=timings,
-    )
+    return results
 
 
 __all__ = [

@@ -148,6 +148,44 @@ def simulate_closed_loop(
         wheels=run.actuators.wheels,
         formulation=formulation,
     )
+    setup, sched, x = _loop_setup(sc, scenario, controller, run, plant, dyn, progress)
+    fused = fused and fusable(controller, setup.sens, setup.integ, setup.lat_idx)
+    if fused:
+
+        def fail(msg: str, *, t: float, x: FloatArray) -> SimulationFailure:
+            return SimulationFailure(msg, t=t, state=state_summary(plant, x))
+
+        rec = fly_fused(x, sched, setup, fail=fail)
+    else:
+        rec = fly_per_sample(x, sched, setup)
+    record = dataclasses.replace(rec, manoeuvre=_manoeuvre(scenario, rec.X[0, 0:4], sched.ref.q[0]))
+    info = _info(run, scenario, setup.integ, sched, dyn.compiled, fused, formulation, controller)
+    result = build_result(
+        record,
+        sc=sc,
+        plant=plant,
+        cl=setup.cl,
+        actuators=run.actuators,
+        scenario=scenario,
+        controller_name=_name(controller),
+        info=info,
+    )
+    result.info["wall_time_s"] = time.perf_counter() - wall0
+    result.info["real_time_factor"] = float(sched.t[-1]) / result.info["wall_time_s"]
+    return result
+
+
+def _loop_setup(
+    sc: Spacecraft,
+    scenario: Scenario,
+    controller: Controller,
+    run: _RunInputs,
+    plant: NonlinearPlant,
+    dyn: PlantDynamics,
+    progress: Callable[[float], None] | None,
+) -> tuple[LoopSetup, Schedule, FloatArray]:
+    """The loop's setup, schedule and initial augmented state; the controller checked
+    against the signals and reset."""
     PL = plant.layout
     cl = ClosedLoopDynamics(plant, dyn, run.actuators)
     segments = interval_segments(run.dt, run.delay, run.h_max)
@@ -163,38 +201,13 @@ def simulate_closed_loop(
     sens = SensorModel(
         run.sensors, dt=run.dt, n_samples=sched.t.size, n_hinges=PL.nh, seed=run.seed
     )
-    lat_idx = latency_index(sched.t, sched.t_steps, run.sensors.latency)
-    fused = fused and fusable(controller, sens, integ, lat_idx)
     setup = LoopSetup(
-        plant=plant, cl=cl, integ=integ, controller=controller, sens=sens, lat_idx=lat_idx,
+        plant=plant, cl=cl, integ=integ, controller=controller, sens=sens,
+        lat_idx=latency_index(sched.t, sched.t_steps, run.sensors.latency),
         actuators=run.actuators, settings=scenario.integrator, meas_names=meas_names,
         progress=progress,
     )  # fmt: skip
-    if fused:
-
-        def fail(msg: str, *, t: float, x: FloatArray) -> SimulationFailure:
-            return SimulationFailure(msg, t=t, state=state_summary(plant, x))
-
-        rec = fly_fused(x, sched, setup, fail=fail)
-    else:
-        rec = fly_per_sample(x, sched, setup)
-    record = dataclasses.replace(rec, manoeuvre=_manoeuvre(scenario, rec.X[0, 0:4], sched.ref.q[0]))
-    info = _info(
-        run, scenario, integ, segments, sched, dyn.compiled, fused, formulation, controller
-    )
-    result = build_result(
-        record,
-        sc=sc,
-        plant=plant,
-        cl=cl,
-        actuators=run.actuators,
-        scenario=scenario,
-        controller_name=_name(controller),
-        info=info,
-    )
-    result.info["wall_time_s"] = time.perf_counter() - wall0
-    result.info["real_time_factor"] = float(sched.t[-1]) / result.info["wall_time_s"]
-    return result
+    return setup, sched, x
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -289,7 +302,6 @@ def _info(
     run: _RunInputs,
     scenario: Scenario,
     integ: IntervalIntegrator | SolveIvpIntegrator,
-    segments: tuple[Segment, ...],
     sched: Schedule,
     compiled_plant: bool,
     fused: bool,
@@ -309,7 +321,7 @@ def _info(
             f"atol={settings.atol:g}"
         ),
         "integrator_steps_per_sample": integ.n_steps,
-        "integrator_step_s": [seg.h for seg in segments],
+        "integrator_step_s": [seg.h for seg in integ.segments],
         "relinearisations": integ.n_relin,
         "compiled_interval": integ.compiled,
         "compiled_plant": compiled_plant,
