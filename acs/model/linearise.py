@@ -35,7 +35,7 @@ from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
 from acs.model.options import Method, Reference
 from acs.model.roles import Role, StateRoles, state_roles
-from acs.model.spec import FloatArray, skew
+from acs.model.spec import FloatArray, Spacecraft, skew
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -371,6 +371,35 @@ def pointing_outputs(
     return np.vstack(rows), names
 
 
+def check_mass_matrix(sc: Spacecraft, M: np.ndarray) -> None:
+    """Raise :class:`ModelError` unless the coupled mass matrix is positive definite in
+    double precision (scaled to a unit diagonal; a Cholesky factorisation must succeed and
+    the smallest eigenvalue exceed 1e-13). Data spanning too many orders of magnitude
+    (node positions of 1e40 m, an appendage 1e40 times the bus) fail here, named, rather
+    than as a singular solve later."""
+    with np.errstate(all="ignore"):
+        d = np.sqrt(np.abs(np.diag(M)))
+        ok = bool(np.all(np.isfinite(M)) and np.all(d > 0.0))
+        lam = np.nan
+        if ok:
+            Ms = M / np.outer(d, d)
+            try:
+                np.linalg.cholesky(0.5 * (Ms + Ms.T))
+                lam = float(np.linalg.eigvalsh(0.5 * (Ms + Ms.T))[0])
+            except np.linalg.LinAlgError:
+                ok = False
+            ok = ok and lam > 1e-13
+    if not ok:
+        names = ", ".join(repr(a.name) for a in sc.appendages) or "none"
+        raise ModelError(
+            "the coupled mass matrix is not positive definite to double precision "
+            f"(smallest scaled eigenvalue {lam:.3g}): the bus and appendage data (appendages "
+            f"{names}) span too many orders of magnitude; check positions, masses and "
+            "inertias for unit mistakes",
+            where=sc.source or None,
+        )
+
+
 def linearise(
     plant: NonlinearPlant,
     op: OperatingPoint | None = None,
@@ -378,7 +407,9 @@ def linearise(
     method: Method = Method.AD,
     name: str = "plant",
 ) -> LinearModel:
-    """Linearise ``plant`` at ``op`` (trimmed) and return a named ``StateSpace``."""
+    """Linearise ``plant`` at ``op`` (trimmed) and return a named ``StateSpace``
+    (:class:`ModelError` if the coupled mass matrix is not positive definite:
+    :func:`check_mass_matrix`)."""
     op = op or OperatingPoint()
     tr = trim(plant, op, method=method)
     so = (
@@ -386,6 +417,7 @@ def linearise(
         if method is Method.AD
         else analytic_second_order(plant, tr)
     )
+    check_mass_matrix(plant.sc, so.M)
     sys = to_state_space(plant, so, name=name, s0=tr.s0)
     return LinearModel(
         sys=sys,
@@ -407,6 +439,7 @@ __all__ = [
     "Role",
     "StateRoles",
     "Trim",
+    "check_mass_matrix",
     "linearise",
     "skew",
 ]

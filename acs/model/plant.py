@@ -19,16 +19,15 @@ from dataclasses import dataclass, replace
 import control as ct
 import numpy as np
 
-from acs.errors import AcsInputError, ModelError
+from acs.errors import AcsInputError
 from acs.model.linearise import (
     LinearModel,
     Method,
     OperatingPoint,
     Reference,
-    analytic_second_order,
     jacobian_second_order,
+    linearise,
     state_order,
-    to_state_space,
     trim,
 )
 from acs.model.nonlinear import Formulation, NonlinearPlant
@@ -70,35 +69,6 @@ def truncate(
     return keep, tuple(reports)
 
 
-def check_mass_matrix(sc: Spacecraft, M: np.ndarray) -> None:
-    """Raise :class:`ModelError` unless the coupled mass matrix is positive definite in
-    double precision (scaled to a unit diagonal; a Cholesky factorisation must succeed and
-    the smallest eigenvalue exceed 1e-13). Data spanning too many orders of magnitude
-    (node positions of 1e40 m, an appendage 1e40 times the bus) fail here, named, rather
-    than as a singular solve later."""
-    with np.errstate(all="ignore"):
-        d = np.sqrt(np.abs(np.diag(M)))
-        ok = bool(np.all(np.isfinite(M)) and np.all(d > 0.0))
-        lam = np.nan
-        if ok:
-            Ms = M / np.outer(d, d)
-            try:
-                np.linalg.cholesky(0.5 * (Ms + Ms.T))
-                lam = float(np.linalg.eigvalsh(0.5 * (Ms + Ms.T))[0])
-            except np.linalg.LinAlgError:
-                ok = False
-            ok = ok and lam > 1e-13
-    if not ok:
-        names = ", ".join(repr(a.name) for a in sc.appendages) or "none"
-        raise ModelError(
-            "the coupled mass matrix is not positive definite to double precision "
-            f"(smallest scaled eigenvalue {lam:.3g}): the bus and appendage data (appendages "
-            f"{names}) span too many orders of magnitude; check positions, masses and "
-            "inertias for unit mistakes",
-            where=sc.source or None,
-        )
-
-
 def linear_model(
     sc: Spacecraft,
     *,
@@ -110,31 +80,15 @@ def linear_model(
     static_correction: bool = False,
     name: str | None = None,
 ) -> tuple[LinearModel, tuple[TruncationReport, ...]]:
-    """Truncate, linearise and name the plant (see module docstring)."""
+    """Truncate, linearise (:func:`acs.model.linearise.linearise`) and name the plant (see
+    module docstring)."""
     keep, reports = truncate(sc, truncation)
     op = OperatingPoint(reference=reference, hinge_angles=dict(hinge_angles or {}))
     # Gravity gradient only where the operating point uses it (LVLH): inertial hold excludes
     # it, and building the plant once saves a second symbolic build.
     gg = reference is Reference.LVLH and sc.orbit is not None
     plant = NonlinearPlant(sc, formulation=formulation, keep=keep, gravity_gradient=gg)
-    tr = trim(plant, op, method=method)
-    so = (
-        jacobian_second_order(plant, op, tr)
-        if method is Method.AD
-        else analytic_second_order(plant, tr)
-    )
-    check_mass_matrix(sc, so.M)
-    sys = to_state_space(plant, so, name=name or sc.name, s0=tr.s0)
-    lin = LinearModel(
-        sys=sys,
-        second_order=so,
-        trim=tr,
-        reference=reference,
-        formulation=formulation,
-        method=method,
-        layout=plant.layout,
-        warnings=plant.warnings,
-    )
+    lin = linearise(plant, op, method=method, name=name or sc.name)
     if static_correction and any(r.dropped for r in reports):
         lin = _with_static_correction(sc, lin, plant, op, keep, formulation)
     return lin, reports
