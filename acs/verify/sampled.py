@@ -9,19 +9,26 @@ the new one. For ``x' = A x + B u`` that is exactly::
     Gamma_1 = e^{A (dt - tau)} int_0^{tau} e^{A s} ds B,
 
 (the modified z-transform), a state-space model with the held command ``u_{k-1}`` as extra
-states. ``delay = 1`` is a pure one-sample delay ``z^-1``: the loop phase drops by ``omega dt``
-at every frequency while the gain is unchanged, so the phase margin drops by
+states. ``delay = 1`` is a pure one-sample delay ``z^-1``: the loop phase drops by
+``omega dt`` at every frequency while the gain is unchanged, so the phase margin drops by
 ``omega_c dt`` (``omega_c`` the crossover).
+
+The loop gain and the crossover are those of :mod:`acs.analysis` (one loop-at-a-time
+implementation: :meth:`acs.analysis.FeedbackLoop.channel_response` and
+:func:`acs.analysis.margins.gain_crossings`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import control as ct
 import numpy as np
 
+from acs.analysis.loop import Feedback, FeedbackLoop, LoopPoint
+from acs.analysis.margins import gain_crossings
 from acs.analysis.sampling import zoh_integrals
 from acs.errors import AcsInputError
 from acs.model.attitude import FloatArray
@@ -146,15 +153,16 @@ def _select(sys: ct.StateSpace, *, inputs: Sequence[str], outputs: Sequence[str]
     )
 
 
-def _freq_resp(sys: ct.StateSpace, z: FloatArray) -> FloatArray:
-    """``C (z I - A)^-1 B + D`` at each ``z``: (ny, nu, nz) (one batched solve)."""
-    A, B, C, D = (np.asarray(M, dtype=complex) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    if n == 0:
-        return np.repeat(D[:, :, None], z.size, axis=2)
-    Mz = z[:, None, None] * np.eye(n)[None] - A[None]
-    X = np.linalg.solve(Mz, np.broadcast_to(B, (z.size, *B.shape)))
-    return np.moveaxis(C[None] @ X + D[None], 0, -1)
+def _input_loop(
+    plant_d: ct.StateSpace, controller: ct.StateSpace, input_name: str
+) -> tuple[FeedbackLoop, int]:
+    """The analysis loop (:class:`acs.analysis.FeedbackLoop`; the controller carries its
+    sign, ``u = K y``) and the channel of ``input_name``."""
+    u_names = list(controller.output_labels)
+    if input_name not in u_names:
+        raise AcsInputError(f"{input_name!r} is not a controller output: {u_names}")
+    loop = FeedbackLoop(plant_d, controller, feedback=Feedback.POSITIVE, name="sampled")
+    return loop, u_names.index(input_name)
 
 
 def loop_gain_at_input(
@@ -162,26 +170,10 @@ def loop_gain_at_input(
 ) -> FloatArray:
     """Loop gain ``l(e^{j omega dt})`` broken at plant input ``input_name`` with every other
     loop closed, in the negative-feedback convention (``l = -K P`` for one loop), so that the
-    usual margins apply: ``1 + l = 0`` is the stability boundary."""
-    u_names = list(controller.output_labels)
-    y_names = list(controller.input_labels)
-    if input_name not in u_names:
-        raise AcsInputError(f"{input_name!r} is not a controller output: {u_names}")
-    P = _select(plant_d, inputs=u_names, outputs=y_names)
-    i = u_names.index(input_name)
-    rest = [j for j in range(len(u_names)) if j != i]
-    z = np.exp(1j * np.atleast_1d(np.asarray(omega, float)) * plant_d.dt)
-    Pf = _freq_resp(P, z)
-    Kf = _freq_resp(controller, z)
-    out = np.empty(z.size, dtype=complex)
-    for f in range(z.size):
-        Lm = -Kf[:, :, f] @ Pf[:, :, f]  # input return ratio
-        l_ii = Lm[i, i]
-        if rest:
-            Lir, Lri, Lrr = Lm[i, rest], Lm[rest, i], Lm[np.ix_(rest, rest)]
-            l_ii = l_ii - Lir @ np.linalg.solve(np.eye(len(rest)) + Lrr, Lri)
-        out[f] = l_ii
-    return out
+    usual margins apply: ``1 + l = 0`` is the stability boundary. The loop-at-a-time
+    response of :meth:`acs.analysis.FeedbackLoop.channel_response`."""
+    loop, i = _input_loop(plant_d, controller, input_name)
+    return loop.channel_response(np.atleast_1d(np.asarray(omega, float)), LoopPoint.INPUT, i)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -200,24 +192,17 @@ def crossover(
     omega_min: float = 1e-4,
     n_grid: int = 800,
 ) -> Crossover:
-    """Lowest frequency where ``|l| = 1`` (refined by bisection) and the phase margin
-    ``pi + arg l`` (wrapped to (-pi, pi])."""
-    nyq = np.pi / plant_d.dt
-    w = np.geomspace(omega_min, nyq * 0.999, n_grid)
-    mag = np.abs(loop_gain_at_input(plant_d, controller, input_name, w))
-    idx = np.flatnonzero((mag[:-1] - 1.0) * (mag[1:] - 1.0) <= 0.0)
-    if idx.size == 0:
+    """Lowest frequency where ``|l| = 1`` (bracketed on a log grid of ``n_grid`` points up
+    to Nyquist, refined by :func:`acs.analysis.margins.gain_crossings`) and the phase
+    margin ``pi + arg l`` there (wrapped to (-pi, pi])."""
+    loop, i = _input_loop(plant_d, controller, input_name)
+    w = np.geomspace(omega_min, np.pi / plant_d.dt * 0.999, n_grid)
+
+    def f(om: FloatArray) -> FloatArray:
+        return loop.channel_response(om, LoopPoint.INPUT, i)
+
+    crossings = gain_crossings(f, w, f(w))
+    if not crossings:
         raise AcsInputError("the loop gain does not cross 1 below Nyquist")
-    lo, hi = w[idx[0]], w[idx[0] + 1]
-    f_lo = abs(loop_gain_at_input(plant_d, controller, input_name, np.array([lo]))[0]) - 1
-    for _ in range(60):
-        mid = np.sqrt(lo * hi)
-        f_mid = abs(loop_gain_at_input(plant_d, controller, input_name, np.array([mid]))[0]) - 1
-        if f_lo * f_mid <= 0:
-            hi = mid
-        else:
-            lo, f_lo = mid, f_mid
-    wc = np.sqrt(lo * hi)
-    l_c = loop_gain_at_input(plant_d, controller, input_name, np.array([wc]))[0]
-    pm = float(np.angle(-l_c))  # angle of l relative to -1
-    return Crossover(omega_c=float(wc), phase_margin=pm)
+    c = crossings[0]
+    return Crossover(omega_c=c.omega, phase_margin=math.radians(c.phase_margin_deg))

@@ -14,7 +14,7 @@ import pytest
 
 from acs.errors import AcsInputError
 from acs.hardware.controller import OMEGA_NAMES, THETA_NAMES, TORQUE_NAMES
-from acs.verify.sampled import closed_loop, crossover, sample_plant
+from acs.verify.sampled import closed_loop, crossover, loop_gain_at_input, sample_plant
 from tests.verify.conftest import pd
 
 DT = 0.1
@@ -99,3 +99,33 @@ def test_closed_loop_and_bad_input() -> None:
         sample_plant(rigid_body(J), -0.1, inputs=TORQUE_NAMES, outputs=Y)
     with pytest.raises(AcsInputError, match="sample periods differ"):
         closed_loop(P, pd(J, dt=0.2).ss)
+
+
+def test_loop_gain_is_the_direct_loop_at_a_time_formula() -> None:
+    """``loop_gain_at_input`` (the analysis package's FeedbackLoop, modal evaluation) equals
+    the loop-at-a-time formula ``l_i = L_ii - L_ir (I + L_rr)^-1 L_ri`` on ``L = -K P``
+    evaluated by direct solves of ``C (zI - A)^-1 B + D`` (a second formulation). 1e-12
+    relative: measured ~1e-15 (round-off of two different factorisations)."""
+    J = np.array([[900.0, 20.0, -10.0], [20.0, 850.0, 5.0], [-10.0, 5.0, 700.0]])
+    ctrl = pd(J, bandwidth_hz=0.1, dt=DT)
+    P = sample_plant(rigid_body(J), DT, inputs=TORQUE_NAMES, outputs=Y, delay=0.4)
+    w = np.geomspace(1e-3, 0.99 * np.pi / DT, 60)
+    z = np.exp(1j * w * DT)
+
+    def resp(s: ct.StateSpace) -> np.ndarray:
+        A, B, C, D = (np.asarray(m, complex) for m in (s.A, s.B, s.C, s.D))
+        if A.shape[0] == 0:
+            return np.repeat(D[None], z.size, axis=0)
+        return np.stack([C @ np.linalg.solve(zk * np.eye(A.shape[0]) - A, B) + D for zk in z])
+
+    L = -resp(ctrl.ss) @ resp(P)
+    for i in range(3):
+        r = [j for j in range(3) if j != i]
+        want = np.array(
+            [
+                Lk[i, i] - Lk[i, r] @ np.linalg.solve(np.eye(2) + Lk[np.ix_(r, r)], Lk[r, i])
+                for Lk in L
+            ]
+        )
+        got = loop_gain_at_input(P, ctrl.ss, TORQUE_NAMES[i], w)
+        assert np.max(np.abs(got - want) / np.abs(want)) < 1e-12
