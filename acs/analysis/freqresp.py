@@ -90,7 +90,7 @@ class PlantMode:
         the ``log(z)/dt`` image of a discrete pole, which folds modes above Nyquist.
     stiffness_share, damping_share : the shares ``e_K``, ``e_D`` of the mode's stiffness and
         damping that a frequency dispersion scales (1: all of it; the cantilever shares of
-        :meth:`acs.design.plant.DesignPlant.dispersion_shares` for an acs design plant).
+        :meth:`acs.design.synthesis_model.DesignPlant.dispersion_shares` for an acs design plant).
     """
 
     index: int

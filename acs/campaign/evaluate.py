@@ -41,10 +41,10 @@ from acs.campaign.perturb import (
 )
 from acs.design.controller_design import ControllerDesign
 from acs.design.hardware import hinge_drives
-from acs.design.plant import design_plant
 from acs.design.spec import Quantity, Requirement
-from acs.model.plant import linear_model
+from acs.design.synthesis_model import design_plant
 from acs.model.spec import Spacecraft
+from acs.model.truncated_model import linear_model
 from acs.review.requirements import (
     RequirementResult,
     dispersion_of,

@@ -14,7 +14,7 @@ import numpy as np
 from acs.errors import AcsInputError
 
 if TYPE_CHECKING:
-    from acs.model.plant import Truncation
+    from acs.model.truncated_model import Truncation
 
 
 def add_truncation_args(p: argparse.ArgumentParser) -> None:
@@ -31,7 +31,7 @@ def add_truncation_args(p: argparse.ArgumentParser) -> None:
 def parse_truncation(items: list[str]) -> Truncation | None:
     if not items:
         return None
-    from acs.model.plant import Truncation  # casadi/control: only when a command runs
+    from acs.model.truncated_model import Truncation  # casadi/control: only when a command runs
     from acs.model.truncation import TruncationRule
 
     default = None

@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
 
     from acs.io.atomic import ResultSet
     from acs.io.model_file import load_model
-    from acs.model.plant import linear_model
+    from acs.model.truncated_model import linear_model
 
     inputs = (args.model,)
     out = output_path(args.out, force=args.force, suffixes=(".npz",), inputs=inputs)

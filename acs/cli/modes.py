@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
     from acs.model.linearise import Reference
     from acs.model.modes import cantilever_table, system_modes
     from acs.model.nonlinear import plant_parts
-    from acs.model.plant import linear_model
+    from acs.model.truncated_model import linear_model
 
     sc = load_model(Path(args.model))
     tables = [cantilever_table(p.spec.name, p.inv) for p in plant_parts(sc)]

@@ -9,7 +9,7 @@ plant input) and fresh controller objects for simulation (``new_controller()``,
 
 Modules: :mod:`~acs.design.filters` (notches, roll-off, Tustin with prewarping),
 :mod:`~acs.design.pid` (PD/PID, bandwidth helper), :mod:`~acs.design.placement` (automatic
-notches), :mod:`~acs.design.plant` (design plant, sampling with delay),
+notches), :mod:`~acs.design.synthesis_model` (design plant, sampling with delay),
 :mod:`~acs.design.riccati` (CARE/DARE, Bryson), :mod:`~acs.design.kalman` (steady-state
 estimator), :mod:`~acs.design.pbh` (uncontrollable/unobservable modes, named),
 :mod:`~acs.design.lqg`, :mod:`~acs.design.mpc_qp` and :mod:`~acs.design.mpc` (OSQP),
@@ -48,9 +48,9 @@ _EXPORTS = {
     "pd_compensator": "pid",
     "NotchPolicy": "placement",
     "place_notches": "placement",
-    "DesignPlant": "plant",
-    "design_plant": "plant",
-    "sample": "plant",
+    "DesignPlant": "synthesis_model",
+    "design_plant": "synthesis_model",
+    "sample": "synthesis_model",
     "DesignSpec": "spec",
     "Requirement": "spec",
     "design_summary": "summary",

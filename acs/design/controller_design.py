@@ -1,7 +1,7 @@
 """One call from a :class:`~acs.design.spec.DesignSpec` to a designed controller.
 
 :func:`design` linearises and truncates the model at the design's operating point, builds
-the design plant (hinge drives closed, :mod:`acs.design.plant`), samples it with the
+the design plant (hinge drives closed, :mod:`acs.design.synthesis_model`), samples it with the
 design's rate and delay, designs the controller of the chosen family, checks the sampled
 closed loop on the truncated plant (Schur) and runs the PBH test on the design model
 (modes named). The result, :class:`ControllerDesign`, hands out fresh controller objects
@@ -49,7 +49,6 @@ from acs.design.pid import (
     rigid_margins,
 )
 from acs.design.placement import NotchPlacement, place_notches
-from acs.design.plant import TORQUE, DesignPlant, SampledPlant, design_plant, sample
 from acs.design.riccati import damping_of
 from acs.design.spec import (
     ControllerFamily,
@@ -60,9 +59,10 @@ from acs.design.spec import (
     MpcSpec,
     PdNotchSpec,
 )
+from acs.design.synthesis_model import TORQUE, DesignPlant, SampledPlant, design_plant, sample
 from acs.hardware.controller import DiscreteController, LinearController
-from acs.model.plant import linear_model
 from acs.model.spec import Spacecraft
+from acs.model.truncated_model import linear_model
 from acs.model.truncation import TruncationReport
 
 FloatArray = NDArray[np.float64]

@@ -7,7 +7,7 @@
 * **Wheel-momentum capacity** per bus axis, the same way from the momentum limit minus the
   largest bias momentum.
 * **Hinge drives**: a drive with inner gains ``kp``, ``kd`` adds that stiffness and damping
-  to the hinge (the model's own spring/damper stay), :class:`acs.design.plant.HingeDrive`.
+  to the hinge (the model's own spring/damper stay), :class:`acs.design.synthesis_model.HingeDrive`.
 * **Estimator sensors**: star-tracker noise, gyro angle/rate random walk and encoder noise
   for :mod:`acs.design.kalman`; the estimator needs every noise > 0.
 """
@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
 from acs.design.kalman import Gyro, Sensors, StarTracker
-from acs.design.plant import HingeDrive
+from acs.design.synthesis_model import HingeDrive
 from acs.hardware.actuators import ActuatorSet, IdealTorque, ReactionWheels
 from acs.hardware.sensors import SensorSuite
 

@@ -38,8 +38,8 @@ import scipy.linalg as sla
 from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
-from acs.design.plant import OMEGA, THETA, DesignPlant, SampledPlant
 from acs.design.riccati import dlqr
+from acs.design.synthesis_model import OMEGA, THETA, DesignPlant, SampledPlant
 from acs.model.roles import Role
 
 FloatArray = NDArray[np.float64]

@@ -1,7 +1,7 @@
 """LQG: discrete LQR on the sampled truncated plant + the steady-state Kalman estimator.
 
 Regulator state ``xi = (x, u_prev, x_I)``: the plant states, the previous command when the
-computational delay is non-zero (:mod:`acs.design.plant`), and optionally the attitude
+computational delay is non-zero (:mod:`acs.design.synthesis_model`), and optionally the attitude
 integral ``x_I+ = x_I + dt theta``. Weights (:class:`LqrWeights`), by Bryson's rule:
 
 * ``theta``: ``1/theta_max^2``, ``omega``: ``1/omega_max^2`` per axis;
@@ -33,8 +33,8 @@ from numpy.typing import NDArray
 
 from acs.design.errors import DesignError
 from acs.design.kalman import Estimator
-from acs.design.plant import ALPHA_REF, OMEGA, THETA, TORQUE, DesignPlant, SampledPlant
 from acs.design.riccati import LqrResult, dlqr
+from acs.design.synthesis_model import ALPHA_REF, OMEGA, THETA, TORQUE, DesignPlant, SampledPlant
 
 FloatArray = NDArray[np.float64]
 

@@ -52,8 +52,8 @@ from acs.design.mpc_qp import (
     build_qp,
 )
 from acs.design.mpc_update import QpUpdate
-from acs.design.plant import OMEGA, DesignPlant, SampledPlant
 from acs.design.riccati import dlqr
+from acs.design.synthesis_model import OMEGA, DesignPlant, SampledPlant
 from acs.hardware.controller import (
     ALPHA_REF_NAMES,
     OMEGA_REF_NAMES,

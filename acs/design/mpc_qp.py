@@ -1,9 +1,10 @@
 """The MPC quadratic programme: built once, only its vectors change per step.
 
-Prediction model (:mod:`acs.design.plant`, delay-augmented state ``xi = (x, u_prev)``): the
-decision variables are the feedback parts ``du_i = u_i - u_ff`` of the commands over the
-horizon ``i = 0 .. N-1``, with the feedforward ``u_ff = J alpha_ref`` (clipped to the torque
-bounds) and the reference acceleration held over the horizon::
+Prediction model (:mod:`acs.design.synthesis_model`, delay-augmented state
+``xi = (x, u_prev)``): the decision variables are the feedback parts ``du_i = u_i - u_ff``
+of the commands over the horizon ``i = 0 .. N-1``, with the feedforward
+``u_ff = J alpha_ref`` (clipped to the torque bounds) and the reference acceleration held
+over the horizon::
 
     xi_{i+1} = Phi xi_i + G du_i + Gw alpha,        Gw = G J + Ga
 

@@ -67,7 +67,7 @@ from numpy.typing import NDArray
 from acs.design.errors import DesignError
 from acs.design.filters import FilterChain, Notch
 from acs.design.pid import PdGains
-from acs.design.plant import DesignPlant
+from acs.design.synthesis_model import DesignPlant
 
 FloatArray = NDArray[np.float64]
 

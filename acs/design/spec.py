@@ -27,8 +27,8 @@ from acs.hardware.actuators import ActuatorSet
 from acs.hardware.controller import Controller
 from acs.hardware.sensors import SensorSuite
 from acs.model.linearise import Reference
-from acs.model.plant import Truncation
 from acs.model.spec import Spacecraft
+from acs.model.truncated_model import Truncation
 
 __all__ = [
     "CheckSpec",

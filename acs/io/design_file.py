@@ -50,7 +50,7 @@ from acs.io.hardware_file import parse_actuators, parse_sensors
 from acs.io.requirement_file import parse_requirement, validate_requirements
 from acs.io.toml_schema import Table, show, type_name
 from acs.model.linearise import Reference
-from acs.model.plant import Truncation
+from acs.model.truncated_model import Truncation
 from acs.model.truncation import TruncationRule
 from acs.review.baseline import DEFAULT_TOLERANCES
 

@@ -16,9 +16,9 @@ from acs.errors import AcsError, AcsInputError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
 from acs.sim.budget import check_budget
-from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.sim.etd import RelinPolicy
 from acs.sim.integrator import IntervalIntegrator, Segment
+from acs.sim.plant_dynamics import PlantDynamics, plant_dynamics
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -25,7 +25,7 @@ import numpy as np
 from acs.hardware.actuators import ActuatorSet
 from acs.model.attitude import FloatArray
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.dynamics import PlantDynamics
+from acs.sim.plant_dynamics import PlantDynamics
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -107,7 +107,7 @@ class ClosedLoopDynamics:
     plant
         The nonlinear plant (with the wheel set of ``actuators``, if any).
     dyn
-        Its compiled dynamics (:func:`acs.sim.dynamics.plant_dynamics`).
+        Its compiled dynamics (:func:`acs.sim.plant_dynamics.plant_dynamics`).
     actuators
         Wheels (friction) and hinge drives.
     """

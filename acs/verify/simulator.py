@@ -46,13 +46,13 @@ from acs.model.attitude import FloatArray, nlerp, qconj, qmul, rotate_inverse, t
 from acs.model.nonlinear import Formulation, NonlinearPlant
 from acs.model.spec import Spacecraft
 from acs.sim.budget import check_budget
-from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.sim.integrator import (
     IntegrationMethod,
     IntervalIntegrator,
     SolveIvpIntegrator,
     interval_segments,
 )
+from acs.sim.plant_dynamics import PlantDynamics, plant_dynamics
 from acs.verify.dynamics import ClosedLoopDynamics
 from acs.verify.fused import fly_fused, fusable
 from acs.verify.postprocess import (

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from acs.analysis import AnalysisSettings, FeedbackLoop, LoopPoint, analyse_loop
-from acs.model.plant import linear_model
+from acs.model.truncated_model import linear_model
 from tests.analysis.loops import rigid_pd
 from tests.model.conftest_models import seed_sat
 

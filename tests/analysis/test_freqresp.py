@@ -11,7 +11,7 @@ import scipy.signal
 
 from acs.analysis.freqresp import ATTITUDES, TORQUES, ModalResponse, select_channels
 from acs.errors import AcsInputError
-from acs.model.plant import linear_model
+from acs.model.truncated_model import linear_model
 from tests.model.conftest_models import seed_sat
 
 

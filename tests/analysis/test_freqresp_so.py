@@ -14,7 +14,7 @@ from acs.analysis.freqresp_so import diagonal_plus_low_rank
 from acs.errors import AcsInputError
 from acs.model.linearise import Reference
 from acs.model.nonlinear import Formulation
-from acs.model.plant import linear_model
+from acs.model.truncated_model import linear_model
 from tests.analysis.test_freqresp import normwise, reference
 from tests.model.conftest_models import seed_sat, two_wing_sat
 

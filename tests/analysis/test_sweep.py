@@ -7,7 +7,7 @@ import pytest
 
 from acs.analysis import FeedbackLoop, dispersed, margin_sweep
 from acs.errors import AcsInputError
-from acs.model.plant import linear_model
+from acs.model.truncated_model import linear_model
 from tests.analysis.loops import rigid_pd, rigid_pd_crossover
 from tests.model.conftest_models import seed_sat
 

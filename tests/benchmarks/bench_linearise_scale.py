@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_mpc import spacecraft  # noqa: E402
 
 from acs.model.linearise import Method  # noqa: E402
-from acs.model.plant import linear_model  # noqa: E402
+from acs.model.truncated_model import linear_model  # noqa: E402
 
 
 def _timed(fn):  # noqa: ANN001, ANN202

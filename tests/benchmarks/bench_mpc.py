@@ -35,9 +35,9 @@ from acs.design.kalman import Gyro, ProcessNoise, Sensors, StarTracker, design_e
 from acs.design.lqg import LqrWeights
 from acs.design.mpc import MpcController, MpcSettings, design_mpc
 from acs.design.mpc_qp import QpFormulation
-from acs.design.plant import design_plant, sample
+from acs.design.synthesis_model import design_plant, sample
 from acs.io.model_file import parse_model
-from acs.model.plant import Truncation, linear_model
+from acs.model.truncated_model import Truncation, linear_model
 from acs.model.truncation import TruncationRule
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -31,9 +31,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from acs.model.nonlinear import NonlinearPlant  # noqa: E402
-from acs.sim.dynamics import plant_dynamics  # noqa: E402
 from acs.sim.etd import ETDRK4  # noqa: E402
 from acs.sim.open_loop import OpenLoopRun, simulate_open_loop  # noqa: E402
+from acs.sim.plant_dynamics import plant_dynamics  # noqa: E402
 from tests.model.conftest_models import seed_sat  # noqa: E402
 from tests.model.test_conservation import undamped  # noqa: E402
 

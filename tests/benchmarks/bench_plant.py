@@ -62,8 +62,8 @@ from acs.model.spec import (  # noqa: E402
     Spacecraft,
 )
 from acs.sim.compile import compile_function, vector_opt  # noqa: E402
-from acs.sim.dynamics import ldl_solver, plant_dynamics  # noqa: E402
 from acs.sim.open_loop import OpenLoopRun, simulate_open_loop  # noqa: E402
+from acs.sim.plant_dynamics import ldl_solver, plant_dynamics  # noqa: E402
 from tests.model.oracle import kane_accelerations  # noqa: E402
 
 MODEL = ROOT / "models" / "seed_sat.toml"

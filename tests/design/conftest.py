@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from acs.design.plant import DesignPlant, HingeDrive, design_plant
+from acs.design.synthesis_model import DesignPlant, HingeDrive, design_plant
 from acs.io.model_file import load_model
-from acs.model.plant import Truncation, linear_model
+from acs.model.truncated_model import Truncation, linear_model
 from acs.model.truncation import TruncationRule
 
 ROOT = Path(__file__).resolve().parents[2]

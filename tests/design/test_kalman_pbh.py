@@ -11,7 +11,7 @@ import pytest
 
 from acs.design.kalman import Gyro, ProcessNoise, Sensors, StarTracker, design_estimator
 from acs.design.pbh import Loss, pbh_losses, sampled_losses
-from acs.design.plant import TORQUE, sample
+from acs.design.synthesis_model import TORQUE, sample
 
 ARCSEC = math.pi / 180 / 3600
 SENSORS = Sensors(

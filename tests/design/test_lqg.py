@@ -16,7 +16,7 @@ from acs.design.lqg import (
     theta_selector,
     weights,
 )
-from acs.design.plant import sample
+from acs.design.synthesis_model import sample
 
 DEG = math.pi / 180
 SENSORS = Sensors(

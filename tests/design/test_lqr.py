@@ -77,7 +77,7 @@ def test_matches_python_control(seed: int) -> None:
 
 def test_riccati_residual_independently(seed_plant) -> None:  # noqa: ANN001
     """DARE residual from scratch on the sampled seed plant (badly scaled, lightly damped)."""
-    from acs.design.plant import TORQUE, sample
+    from acs.design.synthesis_model import TORQUE, sample
 
     sp = sample(seed_plant, dt=0.1)
     n = sp.n

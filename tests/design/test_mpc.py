@@ -12,7 +12,7 @@ from acs.design.kalman import Gyro, ProcessNoise, Sensors, StarTracker, design_e
 from acs.design.lqg import LqrWeights
 from acs.design.mpc import MpcController, MpcSettings, design_mpc
 from acs.design.mpc_qp import QpFormulation, StateBounds
-from acs.design.plant import sample
+from acs.design.synthesis_model import sample
 from acs.errors import AcsInputError
 from acs.hardware.controller import Measurement, measurement_names
 

@@ -10,7 +10,7 @@ import pytest
 from acs.design.filters import FilterChain, butterworth_rolloff
 from acs.design.pid import PdGains, rigid_margins
 from acs.design.placement import ModalLoop, ModeAction, NotchPolicy, place_notches
-from acs.design.plant import OMEGA, THETA, TORQUE
+from acs.design.synthesis_model import OMEGA, THETA, TORQUE
 
 DT, TAU = 0.1, 0.02
 

@@ -146,7 +146,7 @@ def test_linear_model_carries_the_nastran_cantilever_frequencies(beam_model, nas
 
     from acs.io.model_file import load_model
     from acs.model.nonlinear import Formulation
-    from acs.model.plant import linear_model
+    from acs.model.truncated_model import linear_model
 
     sat = load_model(beam_model)
     lin, _ = linear_model(sat, formulation=Formulation.SMALL_MASS)

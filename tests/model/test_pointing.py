@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from acs.model.plant import linear_model
 from acs.model.spec import rotation_matrix
+from acs.model.truncated_model import linear_model
 from tests.model.conftest_models import seed_sat
 
 

@@ -26,9 +26,9 @@ from acs.analysis.loop import LoopPoint
 from acs.cli.main import main
 from acs.design.kalman import Gyro, ProcessNoise, Sensors, StarTracker, design_estimator
 from acs.design.lqg import LqrWeights, design_regulator
-from acs.design.plant import design_plant, sample
-from acs.model.plant import Truncation, linear_model
+from acs.design.synthesis_model import design_plant, sample
 from acs.model.roles import Role, state_roles
+from acs.model.truncated_model import Truncation, linear_model
 from acs.model.truncation import TruncationRule
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -8,7 +8,7 @@ import pytest
 from acs.errors import AcsInputError
 from acs.model.invariants import invariants
 from acs.model.linearise import Reference
-from acs.model.plant import Truncation, linear_model, truncate
+from acs.model.truncated_model import Truncation, linear_model, truncate
 from acs.model.truncation import RuleKind, TruncationRule, select_modes
 from tests.model.conftest_models import seed_sat
 

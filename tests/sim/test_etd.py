@@ -6,8 +6,8 @@ import numpy as np
 import scipy.integrate as si
 
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.dynamics import plant_dynamics
 from acs.sim.etd import ETDRK4, phi_functions, phi_functions_fast
+from acs.sim.plant_dynamics import plant_dynamics
 from tests.model.conftest_models import seed_sat
 
 

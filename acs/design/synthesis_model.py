@@ -1,4 +1,6 @@
-"""The plant a controller is designed on: the truncated linear model as the controller sees it.
+"""The synthesis model: the plant a controller is designed on, i.e. the truncated linear
+model as the controller sees it (:class:`DesignPlant`, and its sampled form
+:class:`SampledPlant`).
 
 :func:`design_plant` takes a :class:`acs.model.linearise.LinearModel` (truncated, at its
 operating point) and
@@ -186,7 +188,7 @@ def design_plant(
     Parameters
     ----------
     lin
-        Truncated linear model (``acs.model.plant.linear_model``).
+        Truncated linear model (``acs.model.truncated_model.linear_model``).
     hinge_drives
         Drive loop per hinge name; hinges not named keep only their own spring/damper.
         A hinge with neither spring nor drive is a free rigid-body motion the attitude

@@ -1,4 +1,4 @@
-"""Friendly layer over the plant: truncate, build and linearise a spacecraft in one call.
+"""The truncated linear model of a spacecraft: truncate, build and linearise it in one call.
 
 :func:`linear_model` is what the CLI and the design code use: it applies the truncation
 rules per appendage, builds the nonlinear model of the kept modes, trims and linearises it
