@@ -60,7 +60,7 @@ from acs.design.spec import (
     PdNotchSpec,
 )
 from acs.design.synthesis_model import TORQUE, DesignPlant, SampledPlant, design_plant, sample
-from acs.hardware.controller import DiscreteController, LinearController
+from acs.hardware.controller import ALPHA_REF_NAMES, DiscreteController, LinearController
 from acs.model.spec import Spacecraft
 from acs.model.truncated_model import linear_model
 from acs.model.truncation import TruncationReport
@@ -114,7 +114,7 @@ class ControllerDesign:
         part, from the measured signals to ``T_x, T_y, T_z`` (``u = +K y``: positive
         feedback convention, the sign is inside ``K``)."""
         comp = self.compensator
-        keep = [i for i, n in enumerate(comp.input_labels) if not n.startswith("alpha_ref_")]
+        keep = [i for i, n in enumerate(comp.input_labels) if n not in ALPHA_REF_NAMES]
         return ct.ss(
             comp.A,
             np.asarray(comp.B)[:, keep],

@@ -438,17 +438,23 @@ def scenario_value(r: Requirement, res: SimulationResult) -> float:
         metric = str(r.params.get("metric", "peak"))
         prefix = "theta_" if signal == "bus" else f"{signal}_"
         if metric == "final":  # the error norm at the last sample
-            return float(np.linalg.norm(res.columns(prefix)[-1, :3])) / DEG
+            return float(np.linalg.norm(_xyz(res, prefix)[-1])) / DEG
         if "after_s" in r.params or "window_s" in r.params:  # the requirement's window
             w0, _, rw = m.window
             stats = pointing_stats(
                 res.t,
-                res.columns(prefix)[:, :3],
+                _xyz(res, prefix),
                 float(r.params.get("after_s", w0)),
                 float(r.params.get("window_s", rw)),
             )
         return float(getattr(stats, metric)) / DEG
     raise AssertionError(q)
+
+
+def _xyz(res: SimulationResult, prefix: str) -> np.ndarray:
+    """The three columns ``<prefix>x, <prefix>y, <prefix>z`` (by exact name: a prefix
+    match would also take e.g. a hinge named ``theta_arm``)."""
+    return np.column_stack([res.column(f"{prefix}{a}") for a in "xyz"])
 
 
 def _or_inf(v: float | None) -> float:
@@ -462,9 +468,9 @@ def _settling(res: SimulationResult, band: float, *, tracking: bool) -> float:
     error from the manoeuvre end."""
     m = res.metrics
     if tracking:
-        v = settling_time(res.t, res.columns("theta_")[:, :3], band, m.manoeuvre_end)
+        v = settling_time(res.t, _xyz(res, "theta_"), band, m.manoeuvre_end)
     else:
-        v = settling_time(res.t, res.columns("target_error_")[:, :3], band, m.manoeuvre_start)
+        v = settling_time(res.t, _xyz(res, "target_error_"), band, m.manoeuvre_start)
     return _or_inf(v)
 
 
