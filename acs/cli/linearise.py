@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     # heavy imports only when the command runs (``acs --help`` stays fast)
     from acs.io.linear_model_file import write_linear_model
     from acs.io.model_file import load_model
-    from acs.model.plant import linear_model
+    from acs.model.truncated_model import linear_model
 
     inputs = (args.model,)
     out = output_path(args.out, force=args.force, suffixes=(".npz",), inputs=inputs)

@@ -26,7 +26,7 @@ from acs.design.placement import NotchPolicy
 from acs.hardware.actuators import ActuatorSet
 from acs.hardware.sensors import SensorSuite
 from acs.model.linearise import Reference
-from acs.model.plant import Truncation
+from acs.model.truncated_model import Truncation
 
 __all__ = [
     "CheckSpec",

@@ -26,7 +26,7 @@ from acs.hardware.actuators import ActuatorSet
 from acs.memo import Memo
 from acs.model.attitude import FloatArray
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.dynamics import PlantDynamics
+from acs.sim.plant_dynamics import PlantDynamics
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -109,7 +109,7 @@ class ClosedLoopDynamics:
     plant
         The nonlinear plant (with the wheel set of ``actuators``, if any).
     dyn
-        Its compiled dynamics (:func:`acs.sim.dynamics.plant_dynamics`).
+        Its compiled dynamics (:func:`acs.sim.plant_dynamics.plant_dynamics`).
     actuators
         Wheels (friction) and hinge drives.
     """

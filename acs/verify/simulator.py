@@ -40,7 +40,6 @@ from acs.model.attitude import FloatArray, qconj, qmul, rotate_inverse, to_rotve
 from acs.model.nonlinear import Formulation, NonlinearPlant
 from acs.model.spec import Spacecraft
 from acs.sim.budget import check_budget
-from acs.sim.dynamics import PlantDynamics, plant_dynamics
 from acs.sim.integrator import (
     IntegrationMethod,
     IntervalIntegrator,
@@ -48,6 +47,7 @@ from acs.sim.integrator import (
     SolveIvpIntegrator,
     interval_segments,
 )
+from acs.sim.plant_dynamics import PlantDynamics, plant_dynamics
 from acs.verify.dynamics import ClosedLoopDynamics
 from acs.verify.failure import SimulationFailure, state_summary
 from acs.verify.fused import fly_fused, fusable
