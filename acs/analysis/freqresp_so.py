@@ -135,15 +135,23 @@ def diagonal_plus_low_rank(
 
     T = core(XS, Y2, P)
     T2 = core(XS2, Y, Q)
-    L = np.zeros_like(A)
-    L[np.ix_(P, Q)] = XS @ Y.T
-    L[np.ix_(Q, P)] = XS2 @ Y2.T
-    L[np.ix_(P, P)] = XS @ T @ Y2.T
-    L[np.ix_(Q, Q)] = XS2 @ T2 @ Y.T
-    Ul, s, Vt = np.linalg.svd(L)
+    # L = Lf Rf^T with the factors known (rows P: XS [T Y2^T | Y^T], rows Q: XS2 [Y2^T |
+    # T2 Y^T]): its SVD from two thin QRs and a small core, O(n r^2) instead of O(n^3).
+    ra, rb = XS.shape[1], XS2.shape[1]
+    if not ra + rb:
+        return np.diag(A).copy(), zero, zero, off
+    Lf = np.zeros((n, ra + rb))
+    Rf = np.zeros((n, ra + rb))
+    Lf[P, :ra], Lf[Q, ra:] = XS, XS2
+    Rf[P, :ra], Rf[Q, :ra] = Y2 @ T.T, Y
+    Rf[P, ra:], Rf[Q, ra:] = Y2, Y @ T2.T
+    Q1, R1 = np.linalg.qr(Lf)
+    Q2, R2 = np.linalg.qr(Rf)
+    u, s, vt = np.linalg.svd(R1 @ R2.T)
     r = int(np.sum(s > tol))
     if r > max_rank:
         return np.diag(A).copy(), zero, zero, off
+    Ul, Vt = Q1 @ u, vt @ Q2.T
     U, V = Ul[:, :r] * s[:r], Vt[:r].T
     L = U @ V.T
     delta = np.diag(A - L).copy()
@@ -249,6 +257,9 @@ class SecondOrderResponse:
         self._ql = {k: X[np.ix_(diag_idx, lead)] for k, X in mats.items()}
         self._B_l, self._B_q = B_in[lead], B_in[diag_idx]
         self._C_l, self._C_q = C_out[:, lead], C_out[:, diag_idx]
+        self._products = _coupling_products(
+            self._lq, self._ql, U, V, self._kinds, self._B_q, self._C_q
+        )
 
     def _fit(
         self, mats: dict[str, FloatArray], q: np.ndarray, max_rank: int
@@ -351,20 +362,61 @@ class SecondOrderResponse:
             ) from None
         if w.ndim != 1 or not np.all(np.isfinite(w)):
             raise AcsInputError("omega: expected a 1-D array of finite frequencies (rad/s)")
+        if self._products is not None:
+            return self._evaluate_products(w)
+        return self._evaluate_factored(w)
+
+    def _lead_and_diagonal(self, w: FloatArray) -> tuple[ComplexArray, ComplexArray]:
+        """``S_ll(w)`` (nw, nl, nl) and ``1 / diag(S_qq(w))`` (nw, nq)."""
+        S_ll = _lin_comb(self._ll, w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / _lin_comb(self._diag, w)
+        return S_ll, inv
+
+    def _evaluate_products(self, w: FloatArray) -> ComplexArray:
+        """Every coupling entry a monomial in ``j w`` (:func:`_coupling_products`): the
+        frequency-dependent sums over the modes are one real matrix product for the grid,
+        ``[Re; Im](1 / diag S_qq) @ W``, then scaled by ``(j w)^k``."""
+        nw, nl, r = w.size, self._lead.size, self._U.shape[1]
+        na = nl + r
+        W, blocks = self._products
+        S_ll, inv = self._lead_and_diagonal(w)
+        Y = np.empty((nw, W.shape[1]), complex)
+        with np.errstate(invalid="ignore", over="ignore"):
+            Y.real = inv.real @ W
+            Y.imag = inv.imag @ W
+        jw = 1j * w
+        acc: dict[str, ComplexArray] = {}
+        for role, k, shape, a, b in blocks:
+            t = Y[:, a:b].reshape(nw, *shape)
+            if k:
+                t = t * (jw**k)[:, None, None]
+            acc[role] = acc[role] + t if role in acc else t
+        Sig = np.zeros((nw, na, na), complex)
+        Sig[:, :nl, :nl] = S_ll
+        Sig[:, nl:, nl:] = -np.eye(r)
+        if "sig" in acc:
+            Sig -= acc["sig"]
+        rhs = np.zeros((nw, na, self.ninputs), complex)
+        rhs[:, :nl] = self._B_l
+        if "rhs" in acc:
+            rhs -= acc["rhs"]
+        X = _solve(Sig, rhs)
+        with np.errstate(invalid="ignore"):
+            out = self._C_l @ X[:, :nl]
+            if "cb" in acc:
+                out = out + acc["cb"]
+            if "cr" in acc:
+                out = out - acc["cr"] @ X
+        return out
+
+    def _evaluate_factored(self, w: FloatArray) -> ComplexArray:
+        """General couplings (an entry mixing stiffness, damping and inertia): the coupling
+        rows and columns formed at each frequency, then one batched product per frequency."""
         nw, nl, nq, r = w.size, self._lead.size, self._q.size, self._U.shape[1]
         ny, nu = self.noutputs, self.ninputs
         c = np.stack([np.ones(nw), 1j * w, -(w * w)]).astype(complex)  # (3, nw): K, D, M
-
-        def lin_comb(parts: dict[str, FloatArray]) -> ComplexArray:
-            # K - w^2 M + j w D at every frequency: (nw, *shape)
-            Kp, Dp, Mp = (parts[k] for k in _NAMES)
-            ww = w.reshape(-1, *([1] * Kp.ndim))
-            out = np.empty((nw, *Kp.shape), complex)
-            out.real = Kp - (ww * ww) * Mp
-            out.imag = ww * Dp
-            return out
-
-        S_ll = lin_comb(self._ll)  # (nw, nl, nl)
+        S_ll, inv = self._lead_and_diagonal(w)
         na = nl + r
         Sig = np.zeros((nw, na, na), complex)
         Sig[:, :nl, :nl] = S_ll
@@ -372,14 +424,11 @@ class SecondOrderResponse:
         rhs = np.zeros((nw, na, nu), complex)
         rhs[:, :nl] = self._B_l
         if nq:
-            d = lin_comb(self._diag)  # (nw, nq)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv = 1.0 / d
             Lw = np.empty((nw, na, nq), complex)
-            Lw[:, :nl] = lin_comb(self._lq)
+            Lw[:, :nl] = _lin_comb(self._lq, w)
             Lw[:, nl:] = self._V.T
             Rw = np.empty((nw, nq, na), complex)
-            Rw[:, :, :nl] = lin_comb(self._ql)
+            Rw[:, :, :nl] = _lin_comb(self._ql, w)
             Rw[:, :, nl:] = self._U[None] * c[self._kinds].T[:, None, :]
             LD = Lw * inv[:, None, :]
             Sig -= LD @ Rw
@@ -392,6 +441,73 @@ class SecondOrderResponse:
                 zq = inv[:, :, None] * (self._B_q[None] - Rw @ X)
                 out = out + self._C_q @ zq
         return out.reshape(nw, ny, nu)
+
+
+def _lin_comb(parts: dict[str, FloatArray], w: FloatArray) -> ComplexArray:
+    """``K - w^2 M + j w D`` of ``parts`` at every frequency: ``(nw, *shape)``."""
+    Kp, Dp, Mp = (parts[k] for k in _NAMES)
+    ww = w.reshape(-1, *([1] * Kp.ndim))
+    out = np.empty((w.size, *Kp.shape), complex)
+    out.real = Kp - (ww * ww) * Mp
+    out.imag = ww * Dp
+    return out
+
+
+#: Power of ``j w`` multiplying the K, D and M parts of ``S = K + j w D + (j w)^2 M``.
+_POWERS = {"K": 0, "D": 1, "M": 2}
+
+
+def _coupling_products(
+    lq: dict[str, FloatArray],
+    ql: dict[str, FloatArray],
+    U: FloatArray,
+    V: FloatArray,
+    kinds: np.ndarray,
+    B_q: FloatArray,
+    C_q: FloatArray,
+) -> tuple[FloatArray, list[tuple[str, int, tuple[int, int], int, int]]] | None:
+    """The mode sums of :class:`SecondOrderResponse` as products ``(1 / diag S_qq) @ W``.
+
+    The coupling rows ``[S_lq; V^T]`` and columns ``[S_ql, U F]`` are sums of ``(j w)^p X_p``;
+    when no entry mixes two powers (each is a monomial: e.g. only ``M_lq`` couples the lead
+    block to the modes, as at inertial hold), every product ``row_iq col_qj / S_qq`` is a
+    monomial ``(j w)^(p + p') x_iq y_qj / S_qq`` and the sums over ``q`` group by the total
+    power without changing a single term. Returns ``W`` (nq, m) and its column blocks
+    ``(role, power, shape, start, stop)``, roles ``sig`` (the Schur complement), ``rhs`` (the
+    ``B_q`` part of the right-hand side), ``cb``/``cr`` (the ``C_q`` outputs); None when an
+    entry mixes powers (an expanded sum could then cancel: the factored form is used).
+    """
+    nq = U.shape[0]
+    r = U.shape[1]
+    rows = {k: np.vstack([lq[k], V.T if k == "K" else np.zeros((r, nq))]) for k in _NAMES}
+    cols = {k: np.hstack([ql[k], U * (kinds == i)[None, :]]) for i, k in enumerate(_NAMES)}
+    for parts in (rows, cols):
+        if np.any(sum((p != 0).astype(int) for p in parts.values()) > 1):
+            return None
+    if not nq:
+        return np.zeros((0, 0)), []
+    mats: dict[tuple[str, int], FloatArray] = {}
+
+    def add(role: str, k: int, x: FloatArray) -> None:
+        if np.any(x):
+            mats[(role, k)] = mats[(role, k)] + x if (role, k) in mats else x
+
+    for a in _NAMES:
+        for b in _NAMES:
+            add("sig", _POWERS[a] + _POWERS[b], np.einsum("iq,qj->qij", rows[a], cols[b]))
+        if np.any(B_q):
+            add("rhs", _POWERS[a], np.einsum("iq,qu->qiu", rows[a], B_q))
+        if np.any(C_q):
+            add("cr", _POWERS[a], np.einsum("yq,qj->qyj", C_q, cols[a]))
+    if np.any(B_q) and np.any(C_q):
+        add("cb", 0, np.einsum("yq,qu->qyu", C_q, B_q))
+    blocks, start = [], 0
+    for (role, k), x in mats.items():
+        size = x.shape[1] * x.shape[2]
+        blocks.append((role, k, (x.shape[1], x.shape[2]), start, start + size))
+        start += size
+    W = np.hstack([x.reshape(nq, -1) for x in mats.values()]) if mats else np.zeros((nq, 0))
+    return W, blocks
 
 
 def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
