@@ -9,7 +9,8 @@ Public entry points (the submodules hold the details):
   frequency-response function;
 * :class:`ModalResponse` — ``O(n)`` per frequency evaluation of flexible plants;
 * :class:`SecondOrderResponse` — the same from the second-order form, no eigen-decomposition
-  (accurate near-cancelling cross-couplings);
+  (accurate near-cancelling cross-couplings); :func:`plant_response` picks it for an acs
+  linear plant whenever it applies (the default of :func:`frequency_response` on one);
 * :func:`frequency_grid` / :func:`refine_grid` — grids that resolve lightly damped modes;
 * :func:`margin_sweep` — margins versus a parameter (hinge angle, modal dispersion);
 * :func:`step_response` — linear closed-loop step responses.
@@ -34,7 +35,7 @@ from acs.analysis.flexible import (
     mode_stabilisation,
 )
 from acs.analysis.freqresp import ModalResponse, PlantMode, frequency_response
-from acs.analysis.freqresp_so import SecondOrderResponse
+from acs.analysis.freqresp_so import SecondOrderResponse, plant_response
 from acs.analysis.grid import GridSpec, frequency_grid, refine_grid
 from acs.analysis.loop import Feedback, FeedbackLoop, LoopPoint, Stability, loop_at_a_time
 from acs.analysis.margins import ClassicalMargins, GainCrossing, PhaseCrossing, classical_margins
@@ -74,6 +75,7 @@ __all__ = [
     "flexible_modes",
     "frequency_grid",
     "frequency_response",
+    "plant_response",
     "loop_at_a_time",
     "margin_sweep",
     "mode_stabilisation",

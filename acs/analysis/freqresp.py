@@ -554,10 +554,26 @@ def _pole_names(
     return tuple(names)
 
 
-def frequency_response(sys: ct.StateSpace, omega: FloatArray) -> ComplexArray:
-    """``G(j omega)`` of ``sys`` (all channels), shape ``(len(omega), ny, nu)``, via
+def frequency_response(
+    model: ct.StateSpace | LinearModel,
+    omega: FloatArray,
+    *,
+    inputs: tuple[str, ...] | None = None,
+    outputs: tuple[str, ...] | None = None,
+) -> ComplexArray:
+    """``G(j omega)`` of ``model`` (the named channels, default all), shape
+    ``(len(omega), ny, nu)``.
+
+    An acs :class:`~acs.model.linearise.LinearModel` is evaluated by
+    :func:`acs.analysis.freqresp_so.plant_response` (the second-order solve, no
+    eigen-decomposition, whenever the outputs are positions); a ``StateSpace`` by
     :class:`ModalResponse`: one ``O(n^3)`` decomposition, then ``O(n)`` per frequency."""
-    return ModalResponse.from_statespace(sys).frequency_response(omega)
+    if isinstance(model, ct.StateSpace):
+        ev = ModalResponse.from_statespace(model, inputs=inputs, outputs=outputs)
+        return ev.frequency_response(omega)
+    from acs.analysis.freqresp_so import plant_response
+
+    return plant_response(model, inputs=inputs, outputs=outputs).frequency_response(omega)
 
 
 __all__ = [

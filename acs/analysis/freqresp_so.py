@@ -57,6 +57,7 @@ from acs.analysis.freqresp import ATTITUDES, TORQUES, _indices
 from acs.errors import AcsInputError
 
 if TYPE_CHECKING:
+    from acs.analysis.freqresp import ModalResponse
     from acs.model.linearise import LinearModel
 
 ComplexArray = NDArray[np.complex128]
@@ -302,27 +303,9 @@ class SecondOrderResponse:
         ``lin.second_order``. Outputs must be positions (combinations of ``theta``, hinge
         angles and modal coordinates, e.g. pointing outputs), without feedthrough."""
         sys, so = lin.sys, lin.second_order
-        n = so.M.shape[0]
-        labels = list(sys.state_labels)
-        pos = [
-            i for i, s in enumerate(labels) if not (s.startswith("omega_") or s.endswith("_dot"))
-        ]
-        if len(pos) != n:
-            raise AcsInputError(
-                f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "
-                "coordinates"
-            )
-        vel = np.setdiff1d(np.arange(len(labels)), pos)
-        iu = _indices(list(sys.input_labels), inputs, "input", sys.name)
-        iy = _indices(list(sys.output_labels), outputs, "output", sys.name)
-        C = np.asarray(sys.C, dtype=float)[iy]
-        Dft = np.asarray(sys.D, dtype=float)[np.ix_(iy, iu)]
-        if np.any(C[:, vel]) or np.any(Dft):
-            raise AcsInputError(
-                f"{sys.name}: outputs {list(outputs)} depend on rates or have a feedthrough "
-                "(e.g. the static correction of dropped modes); SecondOrderResponse evaluates "
-                "position outputs only: use acs.analysis.ModalResponse"
-            )
+        pos, iu, C, why = _position_channels(lin, inputs, outputs)
+        if why:
+            raise AcsInputError(f"{why}: use acs.analysis.ModalResponse")
         # The position states appear in z order: theta, hinge angles, modes per appendage.
         return cls(
             so.M,
@@ -510,6 +493,57 @@ def _coupling_products(
     return W, blocks
 
 
+def _position_channels(
+    lin: LinearModel, inputs: tuple[str, ...], outputs: tuple[str, ...]
+) -> tuple[list[int], list[int], FloatArray, str]:
+    """Position states, input indices and output rows of ``lin.sys`` for the channels, and
+    why :class:`SecondOrderResponse` cannot evaluate them (empty when it can). Unknown
+    channel names raise :class:`AcsInputError`."""
+    sys, n = lin.sys, lin.second_order.M.shape[0]
+    labels = list(sys.state_labels)
+    pos = [i for i, s in enumerate(labels) if not (s.startswith("omega_") or s.endswith("_dot"))]
+    iu = _indices(list(sys.input_labels), inputs, "input", sys.name)
+    iy = _indices(list(sys.output_labels), outputs, "output", sys.name)
+    C = np.asarray(sys.C, dtype=float)[iy]
+    if len(pos) != n:
+        why = f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "
+        return pos, iu, C, why + "coordinates"
+    vel = np.setdiff1d(np.arange(len(labels)), pos)
+    Dft = np.asarray(sys.D, dtype=float)[np.ix_(iy, iu)]
+    if np.any(C[:, vel]) or np.any(Dft):
+        why = (
+            f"{sys.name}: outputs {list(outputs)} depend on rates or have a feedthrough (e.g. "
+            "the static correction of dropped modes); SecondOrderResponse evaluates position "
+            "outputs only"
+        )
+        return pos, iu, C, why
+    return pos, iu, C, ""
+
+
+def plant_response(
+    lin: LinearModel,
+    *,
+    inputs: tuple[str, ...] | None = TORQUES,
+    outputs: tuple[str, ...] | None = ATTITUDES,
+) -> SecondOrderResponse | ModalResponse:
+    """The fastest accurate frequency-response evaluator of an acs linear plant.
+
+    :class:`SecondOrderResponse` (no eigen-decomposition; modes whose coupling is not of low
+    rank solved densely, ``allow_dense=True``) when the outputs are positions without
+    feedthrough, else :class:`~acs.analysis.freqresp.ModalResponse`. Evaluate with
+    ``.frequency_response(omega)`` (rad/s, both classes; their ``__call__`` differ:
+    ``omega`` against ``s``). ``inputs``/``outputs`` None: every signal.
+    """
+    from acs.analysis.freqresp import ModalResponse
+
+    sys = lin.sys
+    ins = tuple(sys.input_labels) if inputs is None else tuple(inputs)
+    outs = tuple(sys.output_labels) if outputs is None else tuple(outputs)
+    if _position_channels(lin, ins, outs)[3]:
+        return ModalResponse.from_linear_model(lin, inputs=ins, outputs=outs)
+    return SecondOrderResponse.from_linear_model(lin, inputs=ins, outputs=outs, allow_dense=True)
+
+
 def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
     """Batched ``A x = b``; a singular or non-finite system gives ``inf``."""
     ok = np.all(np.isfinite(A), axis=(1, 2)) & np.all(np.isfinite(b), axis=(1, 2))
@@ -527,4 +561,4 @@ def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
     return x
 
 
-__all__ = ["SecondOrderResponse", "diagonal_plus_low_rank"]
+__all__ = ["SecondOrderResponse", "diagonal_plus_low_rank", "plant_response"]
