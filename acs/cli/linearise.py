@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         static_correction=args.static_correction,
     )
     elapsed = time.perf_counter() - t0
-    sys = lin.sys
+    sys = lin.ss  # the matrices: no python-control needed
     arrays = {
         "A": np.array(sys.A),
         "B": np.array(sys.B),

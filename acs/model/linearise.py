@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
-import control as ct
 import numpy as np
 
 from acs.errors import ModelError
@@ -35,6 +35,10 @@ from acs.model.linear_analytic import SecondOrder, second_order_model
 from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
 from acs.model.options import Method, Reference
 from acs.model.spec import FloatArray, skew
+from acs.model.statespace import NamedStateSpace
+
+if TYPE_CHECKING:
+    import control as ct
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -261,9 +265,12 @@ def analytic_second_order(plant: NonlinearPlant, tr: Trim) -> SecondOrder:
 
 @dataclass(frozen=True, kw_only=True)
 class LinearModel:
-    """A linearised plant: the named ``StateSpace`` plus what produced it."""
+    """A linearised plant: the named state space plus what produced it.
 
-    sys: ct.StateSpace
+    ``ss`` holds the matrices and names without python-control; :attr:`sys` is the same system
+    as a ``control.StateSpace``, built (and python-control imported) on first use."""
+
+    ss: NamedStateSpace
     second_order: SecondOrder
     trim: Trim
     reference: Reference
@@ -271,6 +278,11 @@ class LinearModel:
     method: Method
     layout: Layout
     warnings: tuple[str, ...] = ()
+
+    @functools.cached_property
+    def sys(self) -> ct.StateSpace:
+        """The plant as a python-control ``StateSpace`` (converted once, on first use)."""
+        return self.ss.to_control()
 
 
 def state_order(plant: NonlinearPlant) -> tuple[np.ndarray, list[str]]:
@@ -299,8 +311,8 @@ def to_state_space(
     name: str,
     pointing: bool = True,
     s0: np.ndarray | None = None,
-) -> ct.StateSpace:
-    """First-order named ``StateSpace`` in spec order from the second-order form."""
+) -> NamedStateSpace:
+    """First-order named state space in spec order from the second-order form."""
     L = plant.layout
     nz = 3 + L.ns
     Minv_K = np.linalg.solve(so.M, so.K)
@@ -325,7 +337,16 @@ def to_state_space(
     inputs = (
         [f"T_{a}" for a in "xyz"] + [f"{h}_M_e" for h in L.hinge_names] + [f"Td_{a}" for a in "xyz"]
     )
-    return ct.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs, name=name)
+    return NamedStateSpace(
+        A=A,
+        B=B,
+        C=C,
+        D=D,
+        state_labels=tuple(states),
+        input_labels=tuple(inputs),
+        output_labels=tuple(outputs),
+        name=name,
+    )
 
 
 def pointing_outputs(
@@ -376,9 +397,9 @@ def linearise(
         if method is Method.AD
         else analytic_second_order(plant, tr)
     )
-    sys = to_state_space(plant, so, name=name, s0=tr.s0)
+    ss = to_state_space(plant, so, name=name, s0=tr.s0)
     return LinearModel(
-        sys=sys,
+        ss=ss,
         second_order=so,
         trim=tr,
         reference=op.reference,

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import control as ct
 import numpy as np
 
 from acs.errors import AcsInputError, ModelError
@@ -124,9 +123,9 @@ def linear_model(
         else analytic_second_order(plant, tr)
     )
     check_mass_matrix(sc, so.M)
-    sys = to_state_space(plant, so, name=name or sc.name, s0=tr.s0)
+    ss = to_state_space(plant, so, name=name or sc.name, s0=tr.s0)
     lin = LinearModel(
-        sys=sys,
+        ss=ss,
         second_order=so,
         trim=tr,
         reference=reference,
@@ -189,20 +188,10 @@ def _with_static_correction(
                     R[:, c] = C @ app.modes.phi_r[i][:, d - 3 - sl.start]
             rows.append(R)
             n_rows += 3
-    sys = lin.sys
+    sys = lin.ss
     Cn, Dn = np.array(sys.C), np.array(sys.D)
     Cp = np.vstack(rows)
     n_out = Cn.shape[0]
     Cn[n_out - n_rows :] += Cp @ G_x
     Dn[n_out - n_rows :] += Cp @ G_w
-    new = ct.ss(
-        sys.A,
-        sys.B,
-        Cn,
-        Dn,
-        states=sys.state_labels,
-        inputs=sys.input_labels,
-        outputs=sys.output_labels,
-        name=sys.name,
-    )
-    return replace(lin, sys=new)
+    return replace(lin, ss=sys.with_output(Cn, Dn))

@@ -11,7 +11,8 @@ torques ``T_x, T_y, T_z`` to the attitude ``theta_x, theta_y, theta_z`` is evalu
 
 * :class:`acs.analysis.freqresp.ModalResponse`: one block-diagonalisation (timed apart),
   then ``O(n)`` per frequency;
-* :class:`acs.analysis.freqresp_so.SecondOrderResponse`: no eigen-decomposition; one split of
+* the default, :func:`acs.analysis.freqresp_so.plant_response` (here a :class:`SecondOrderResponse`):
+  no eigen-decomposition; one split of
   the modal block into diagonal + low rank (timed apart), then a Schur complement on the
   leading block, ``O(n r^2)`` per frequency, on ``lin.second_order``;
 * ``control.frequency_response`` on the same ``StateSpace`` (slycot installed or not, as
@@ -56,7 +57,7 @@ import control as ct  # noqa: E402
 import numpy as np  # noqa: E402
 
 from acs.analysis.freqresp import ATTITUDES, TORQUES, ModalResponse, select_channels  # noqa: E402
-from acs.analysis.freqresp_so import SecondOrderResponse  # noqa: E402
+from acs.analysis.freqresp_so import plant_response  # noqa: E402
 from acs.model.fe import BeamSpec, generate  # noqa: E402
 from acs.model.linearise import Method  # noqa: E402
 from acs.model.plant import linear_model  # noqa: E402
@@ -107,8 +108,8 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
     omega = np.logspace(-2, 5, n_freq)
     t_build, ev = best_of(lambda: ModalResponse.from_statespace(sub), repeat)
     t_eval, G = best_of(lambda: ev.frequency_response(omega), repeat)
-    t_build_so, ev_so = best_of(lambda: SecondOrderResponse.from_linear_model(lin), repeat)
-    t_eval_so, G_so = best_of(lambda: ev_so(omega), repeat)
+    t_build_so, ev_so = best_of(lambda: plant_response(lin), repeat)
+    t_eval_so, G_so = best_of(lambda: ev_so.frequency_response(omega), repeat)
     t_ct, ref = best_of(lambda: ct.frequency_response(sub, omega), repeat_ct)
     R = np.asarray(ref.complex).transpose(2, 0, 1)
     normwise, entry3, entry6 = errors(G, R)
@@ -120,6 +121,8 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
     Z = np.linalg.solve(S2, np.broadcast_to(so.B[:, :3], (omega.size, *so.B[:, :3].shape)))
     G2 = Z[:, :3, :]
     ct_2 = errors(R, G2)[2]
+    Gd = dense_solve(sub, omega)
+    vs_dense = {"modal": errors(G, Gd), "default": errors(G_so, Gd), "control": errors(R, Gd)}
     orc = None
     if n_oracle:
         scale = np.max(np.abs(R), axis=(1, 2))
@@ -157,7 +160,21 @@ def run(n_modes: int, n_freq: int, repeat: int, repeat_ct: int, n_oracle: int) -
         "t_eval_so": t_eval_so,
         "so_errors": so_errors,
         "so_ranks": ev_so.ranks,
+        "so_dense": ev_so.dense_modes.size,
+        "vs_dense": vs_dense,
     }
+
+
+def dense_solve(sub: ct.StateSpace, omega: np.ndarray, chunk: int = 32) -> np.ndarray:
+    """``C (j w I - A)^-1 B + D`` by one dense LU per frequency (batched in chunks)."""
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sub.A, sub.B, sub.C, sub.D))
+    out = np.empty((omega.size, C.shape[0], B.shape[1]), complex)
+    eye = np.eye(A.shape[0])
+    for i in range(0, omega.size, chunk):
+        w = omega[i : i + chunk]
+        S = 1j * w[:, None, None] * eye - A
+        out[i : i + chunk] = C @ np.linalg.solve(S, np.broadcast_to(B, (w.size, *B.shape))) + D
+    return out
 
 
 def _refine(mats, coefs, rhs: np.ndarray, tol: float = 1e-40, maxit: int = 12):
@@ -289,7 +306,8 @@ def main() -> None:
         )
         rows_so.append(r)
     print(
-        f"\nSecondOrderResponse (same runs):\n{'modes':>5} {'ranks K/D/M':>11} {'split':>8} "
+        f"\nDefault, plant_response -> SecondOrderResponse (same runs; total = set-up + eval):"
+        f"\n{'modes':>5} {'ranks K/D/M':>11} {'dense':>5} {'split':>8} "
         f"{'eval':>9} {'ratio eval':>11} {'ratio total':>12} {'normwise':>9} "
         f"{'entry>1e-3':>10} {'entry>1e-6':>10}"
     )
@@ -297,12 +315,19 @@ def main() -> None:
         rk = "/".join(str(r["so_ranks"][k]) for k in "KDM")
         nw, e3, e6 = r["so_errors"]
         print(
-            f"{r['modes']:>5} {rk:>11} {r['t_build_so'] * 1e3:>6.1f}ms "
+            f"{r['modes']:>5} {rk:>11} {r['so_dense']:>5} {r['t_build_so'] * 1e3:>6.1f}ms "
             f"{r['t_eval_so'] * 1e3:>7.2f}ms {r['t_ct'] / r['t_eval_so']:>10.0f}x "
             f"{r['t_ct'] / (r['t_eval_so'] + r['t_build_so']):>11.0f}x "
             f"{nw:>9.1e} {e3:>10.1e} {e6:>10.1e}",
             flush=True,
         )
+    print(
+        "\nAgainst a direct dense solve C (jwI - A)^-1 B (one LU per frequency, same points):"
+        f"\n{'modes':>5} {'method':>8} {'normwise':>9} {'entry>1e-3':>10} {'entry>1e-6':>10}"
+    )
+    for r in rows_so:
+        for name, (nw, e3, e6) in r["vs_dense"].items():
+            print(f"{r['modes']:>5} {name:>8} {nw:>9.1e} {e3:>10.1e} {e6:>10.1e}")
     if not args.oracle:
         return
     try:

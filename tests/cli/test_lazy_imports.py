@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -50,8 +51,24 @@ def test_command_help_imports_no_heavy_package(command: str) -> None:
 
 
 def test_probe_sees_heavy_imports_when_a_command_runs(tmp_path) -> None:  # noqa: ANN001
-    """The probe can fail: running ``acs modes`` imports casadi and control (then stops on
-    the missing model file, exit 2)."""
-    res = _probe(["modes", str(tmp_path / "missing.toml")])
+    """The probe can fail: running ``acs design`` imports casadi and control (then stops on
+    the missing design file, exit 2)."""
+    res = _probe(["design", str(tmp_path / "missing.toml")])
     assert res["code"] == 2
     assert {"casadi", "control"} <= {m.split(".")[0] for m in res["heavy"]}
+
+
+SEED = Path(__file__).resolve().parents[2] / "models" / "seed_sat.toml"
+
+
+@pytest.mark.parametrize("command", ["modes", "linearise"])
+def test_modes_and_linearise_run_without_python_control(command: str, tmp_path) -> None:  # noqa: ANN001
+    """``acs modes`` and ``acs linearise`` need only the matrices (``LinearModel.ss``):
+    python-control (seconds of CPU to import) stays out, casadi is in (the probe sees it)."""
+    argv = [command, str(SEED)]
+    if command == "linearise":
+        argv += ["--out", str(tmp_path / "lin.npz")]
+    res = _probe(argv)
+    assert res["code"] == 0
+    heavy = {m.split(".")[0] for m in res["heavy"]}
+    assert "casadi" in heavy and "control" not in heavy
