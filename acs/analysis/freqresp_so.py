@@ -91,6 +91,22 @@ def _mode_scales(K: FloatArray, D: FloatArray, M: FloatArray) -> dict[str, Float
     }
 
 
+def _low_rank_svd(B: FloatArray, k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Leading ``k`` singular triplets of ``B`` (all when ``B`` is small): a range sketch
+    ``B (B^T B Omega)`` with a fixed Gaussian ``Omega`` (one power step, deterministic),
+    orthonormalised, then the SVD of its ``k x n`` projection -- ``O(m n k)`` instead of
+    ``O(m n min(m, n))``. Exact for rank ``< k`` up to round-off; singular values past the
+    sketch are not seen, so a caller that finds ``k`` above its tolerance must treat ``B``
+    as not of low rank (and the caller's residual check catches any miss)."""
+    m, n = B.shape
+    if min(m, n) <= 2 * k:
+        return np.linalg.svd(B, full_matrices=False)
+    omega = np.random.default_rng(0).standard_normal((n, k))
+    Qb = np.linalg.qr(B @ (B.T @ (B @ omega)))[0]
+    u, s, vt = np.linalg.svd(Qb.T @ B, full_matrices=False)
+    return Qb @ u, s, vt
+
+
 def diagonal_plus_low_rank(
     A: FloatArray, *, tol: float, max_rank: int
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -112,40 +128,41 @@ def diagonal_plus_low_rank(
         return np.diag(A).copy(), zero, zero, off
     P, Q = np.arange(0, n, 2), np.arange(1, n, 2)
 
-    def trunc(B: FloatArray) -> tuple[FloatArray, FloatArray]:
-        X, s, Yt = np.linalg.svd(B, full_matrices=False)
+    def trunc(B: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        X, s, Yt = _low_rank_svd(B, max_rank + 8)
         r = int(np.sum(s > tol))
-        return X[:, :r] * s[:r], Yt[:r].T
+        return X[:, :r], s[:r], Yt[:r].T
 
-    XS, Y = trunc(A[np.ix_(P, Q)])
-    XS2, Y2 = trunc(A[np.ix_(Q, P)])
-    if max(XS.shape[1], XS2.shape[1]) > max_rank:
+    X, S, Y = trunc(A[np.ix_(P, Q)])  # A_PQ = X S Y^T, orthonormal X (over P), Y (over Q)
+    X2, S2, Y2 = trunc(A[np.ix_(Q, P)])  # A_QP = X2 S2 Y2^T
+    if max(S.size, S2.size) > max_rank:
         return np.diag(A).copy(), zero, zero, off
 
     def core(Xl: FloatArray, Yr: FloatArray, idx: np.ndarray) -> FloatArray:
-        # Least squares for T in A[idx, idx] ~ Xl T Yr^T over the off-diagonal entries.
+        # Least squares for T in A[idx, idx] ~ Xl T Yr^T over the off-diagonal entries. With
+        # orthonormal Xl, Yr the normal matrix over all entries is I; the diagonal entries
+        # (rows z_i = kron(x_i, y_i)) are taken out: (I - Z^T Z) vec T = vec(Xl^T A Yr) - Z^T a.
         ra, rb = Xl.shape[1], Yr.shape[1]
         if not ra or not rb:
             return np.zeros((ra, rb))
-        m = idx.size
-        design = np.einsum("ia,jb->ijab", Xl, Yr).reshape(m * m, ra * rb)
-        mask = ~np.eye(m, dtype=bool).ravel()
-        rhs = A[np.ix_(idx, idx)].ravel()
-        t = np.linalg.lstsq(design[mask], rhs[mask], rcond=None)[0]
-        return t.reshape(ra, rb)
+        Aii = A[np.ix_(idx, idx)]
+        Z = (Xl[:, :, None] * Yr[:, None, :]).reshape(idx.size, ra * rb)
+        G = np.eye(ra * rb) - Z.T @ Z
+        rhs = (Xl.T @ Aii @ Yr).ravel() - Z.T @ np.diag(Aii)
+        return np.linalg.lstsq(G, rhs, rcond=None)[0].reshape(ra, rb)
 
-    T = core(XS, Y2, P)
-    T2 = core(XS2, Y, Q)
-    # L = Lf Rf^T with the factors known (rows P: XS [T Y2^T | Y^T], rows Q: XS2 [Y2^T |
+    T = core(X, Y2, P)  # L_PP = X T Y2^T
+    T2 = core(X2, Y, Q)  # L_QQ = X2 T2 Y^T
+    # L = Lf Rf^T with the factors known (rows P: X [T Y2^T | S Y^T], rows Q: X2 [S2 Y2^T |
     # T2 Y^T]): its SVD from two thin QRs and a small core, O(n r^2) instead of O(n^3).
-    ra, rb = XS.shape[1], XS2.shape[1]
+    ra, rb = S.size, S2.size
     if not ra + rb:
         return np.diag(A).copy(), zero, zero, off
     Lf = np.zeros((n, ra + rb))
     Rf = np.zeros((n, ra + rb))
-    Lf[P, :ra], Lf[Q, ra:] = XS, XS2
-    Rf[P, :ra], Rf[Q, :ra] = Y2 @ T.T, Y
-    Rf[P, ra:], Rf[Q, ra:] = Y2, Y @ T2.T
+    Lf[P, :ra], Lf[Q, ra:] = X, X2
+    Rf[P, :ra], Rf[Q, :ra] = Y2 @ T.T, Y * S
+    Rf[P, ra:], Rf[Q, ra:] = Y2 * S2, Y @ T2.T
     Q1, R1 = np.linalg.qr(Lf)
     Q2, R2 = np.linalg.qr(Rf)
     u, s, vt = np.linalg.svd(R1 @ R2.T)

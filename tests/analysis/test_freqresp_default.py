@@ -123,3 +123,24 @@ def test_rate_outputs_fall_back_to_modal_response():
 def test_unknown_channel_is_named():
     with pytest.raises(Exception, match="no output 'theta_q'"):
         plant_response(boom_plant(20), outputs=("theta_q",))
+
+
+def test_split_of_a_large_block_uses_the_sketch_and_stays_exact():
+    """n = 240: the off-diagonal blocks (120 x 120) go through the range sketch. Oracle: the
+    matrix is built as diag + rank 3, so the split must give rank 3 and reproduce it to
+    round-off (1e-13 of the unit diagonal); the sketched singular values match a full SVD
+    (1e-12 relative). A dense (full-rank) coupling still reads as not low rank."""
+    from acs.analysis.freqresp_so import _low_rank_svd, diagonal_plus_low_rank
+
+    rng = np.random.default_rng(11)
+    n = 240
+    U0 = rng.normal(size=(n, 3)) * np.geomspace(1, 1e-3, n)[:, None]
+    A = np.diag(rng.uniform(0.5, 2, n)) + U0 @ U0.T
+    delta, U, V, R = diagonal_plus_low_rank(A, tol=1e-13, max_rank=12)
+    assert U.shape[1] == 3
+    assert np.max(np.abs(np.diag(delta) + U @ V.T - A)) < 1e-13 and np.max(np.abs(R)) < 1e-13
+    B = A[0::2, 1::2]
+    s_full = np.linalg.svd(B, compute_uv=False)[:3]
+    np.testing.assert_allclose(_low_rank_svd(B, 20)[1][:3], s_full, rtol=1e-12)
+    dense = A + 1e-3 * rng.normal(size=(n, n))
+    assert diagonal_plus_low_rank(dense, tol=1e-13, max_rank=12)[1].shape[1] == 0
