@@ -73,12 +73,34 @@ def appendage_jets(
     ns: int,
     hinge_index: int | None,
     modal: slice,
-) -> tuple[Jet, Jet, Jet, np.ndarray]:
-    """Bus-frame quantities of one appendage about the bus CoM, as jets over ``s``.
+) -> tuple[Jet, Jet, Jet, np.ndarray, np.ndarray]:
+    """Bus-frame quantities of one appendage about the bus CoM, as jets over its own
+    coordinates (its hinge angle, then its modes: ``idx`` into ``s``; the appendage depends
+    on no other shape coordinate, so derivatives along them vanish).
 
     Returns ``f`` (first moment, (3,)), ``J_O`` (inertia, (3, 3)), ``g`` (the
-    ``M_{omega, s_dot}`` coupling, (3, ns)) and ``M_ss`` (its own speed block, (ns, ns)).
+    ``M_{omega, s_dot}`` coupling restricted to the columns ``idx``, (3, n_loc)), ``M_ss``
+    (its own speed block on ``idx``, (n_loc, n_loc)) and ``idx``. Jets over the appendage's
+    ``n_loc`` coordinates instead of all ``ns``: the second derivatives of ``g`` are
+    ``n_loc^3`` instead of ``ns^3`` numbers.
     """
+    del ns
+    idx = np.concatenate(
+        [[hinge_index] if hinge_index is not None else [], np.arange(modal.start, modal.stop)]
+    ).astype(np.int64)
+    s_loc = s0[idx]
+    hinge_loc = 0 if hinge_index is not None else None
+    h = 0 if hinge_index is None else 1
+    modal_loc = slice(h, h + part.inv.n_modes)
+    f, J_O, g, M_ss = _local_jets(part, p, s_loc, hinge_index=hinge_loc, modal=modal_loc)
+    return f, J_O, g, M_ss, idx
+
+
+def _local_jets(
+    part: PlantPart, p: np.ndarray, s0: np.ndarray, *, hinge_index: int | None, modal: slice
+) -> tuple[Jet, Jet, Jet, np.ndarray]:
+    """:func:`appendage_jets` over the appendage's own coordinates ``s0`` (hinge first)."""
+    ns = s0.size
     app, inv = part.spec, part.inv
     n = inv.n_modes
     eta = s0[modal]
@@ -128,6 +150,19 @@ def appendage_jets(
     return f, J_O, g, M_ss
 
 
+def _scatter_add(total: Jet, part: Jet, idx: np.ndarray, *, columns: bool = False) -> None:
+    """``total += part`` in place, ``part`` a jet over the coordinates ``idx`` of ``total``'s
+    (``columns``: its last axis is over ``idx`` too, as for ``g``). ``g``'s second derivatives
+    are not accumulated: nothing downstream reads them (``total.dd`` of ``g`` stays zero)."""
+    if columns:
+        total.v[:, idx] += part.v
+        total.d[np.ix_(idx, np.arange(3), idx)] += part.d
+        return
+    total.v[...] += part.v
+    total.d[idx] += part.d
+    total.dd[np.ix_(idx, idx)] += part.dd
+
+
 def second_order_model(
     sc: Spacecraft,
     parts: tuple[PlantPart, ...],
@@ -159,7 +194,7 @@ def second_order_model(
     m_tot = sc.bus.mass + sum(p.inv.mass for p in parts)
     f = Jet.const(np.zeros(3), ns)
     J = Jet.const(sc.bus.J, ns)
-    g = Jet.const(np.zeros((3, ns)), ns)
+    g = Jet(np.zeros((3, ns)), np.zeros((ns, 3, ns)), np.zeros(0))  # g.dd: never read
     M_ss = np.zeros((ns, ns))
     K = np.zeros((nu, nu))
     Dm = np.zeros((nu, nu))
@@ -168,10 +203,13 @@ def second_order_model(
         hi = hinged.index(k) if part.spec.hinged else None
         modal = slice(start, start + part.inv.n_modes)
         start = modal.stop
-        fk, Jk, gk, Mk = appendage_jets(
+        fk, Jk, gk, Mk, idx = appendage_jets(
             part, sc_point(sc, part), s0, ns=ns, hinge_index=hi, modal=modal
         )
-        f, J, g, M_ss = f + fk, J + Jk, g + gk, M_ss + Mk
+        _scatter_add(f, fk, idx)
+        _scatter_add(J, Jk, idx)
+        _scatter_add(g, gk, idx, columns=True)
+        M_ss[np.ix_(idx, idx)] += Mk
         K[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.K_q
         Dm[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.C_q
         if hi is not None:

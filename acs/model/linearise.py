@@ -179,7 +179,6 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     stiffness, so the trims agree to the iteration's tolerance.
     """
     L = plant.layout
-    chart = _chart(plant, op)
     s0 = np.zeros(L.ns)
     for name, ang in op.hinge_angles.items():
         if name not in L.hinge_names:
@@ -192,6 +191,9 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     for i, part in enumerate(p for p in plant.parts if p.spec.hinged):
         if part.spec.name not in op.hinge_angles:
             s0[i] = part.spec.phi_ref
+    if method is Method.ANALYTIC and op.reference is Reference.INERTIAL:
+        return _trim_inertial(plant, s0)
+    chart = _chart(plant, op)
     xi = np.zeros(2 * (3 + L.ns))
     zero_dd = np.zeros(3 + L.ns)
     w = np.zeros(L.nw)
@@ -209,6 +211,24 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     w0[0:3] = -r[0:3]
     w0[3 : 3 + L.nh] = -r[3 : 3 + L.nh]
     return Trim(s0=s0, w0=w0, rate=chart.w_L, R_hat=chart.R_hat, n2=chart.n2)
+
+
+def _trim_inertial(plant: NonlinearPlant, s0: np.ndarray) -> Trim:
+    """The trim about inertial hold without the casadi model. At rest with no reference rate
+    (and no gravity gradient: the inertial chart drops it) the residual of the equations of
+    motion is the potential's gradient alone, ``(0, k (phi - phi_ref), sym(K_q) eta)``
+    (:meth:`NonlinearPlant.mass_rhs_expr`): the modal rows vanish at ``eta = 0`` exactly,
+    which is where the Newton iteration of :func:`trim` stops at once, and the hinge
+    torques hold the springs. Same trim as the casadi route (tests/model/
+    test_linearise_analytic.py compares them)."""
+    L = plant.layout
+    w0 = np.zeros(3 + L.nh + 3)
+    hinged = [p for p in plant.parts if p.spec.hinged]
+    for i, part in enumerate(hinged):
+        w0[3 + i] = -part.spec.k_spring * (s0[i] - part.spec.phi_ref)
+    s0 = s0.copy()
+    s0[L.nh :] = 0.0
+    return Trim(s0=s0, w0=w0, rate=np.zeros(3), R_hat=None, n2=0.0)
 
 
 def _stiffness(
@@ -315,9 +335,8 @@ def to_state_space(
     """First-order named state space in spec order from the second-order form."""
     L = plant.layout
     nz = 3 + L.ns
-    Minv_K = np.linalg.solve(so.M, so.K)
-    Minv_D = np.linalg.solve(so.M, so.D)
-    Minv_B = np.linalg.solve(so.M, so.B)
+    X = np.linalg.solve(so.M, np.hstack([so.K, so.D, so.B]))  # one factorisation of M
+    Minv_K, Minv_D, Minv_B = X[:, :nz], X[:, nz : 2 * nz], X[:, 2 * nz :]
     A_n = np.block([[np.zeros((nz, nz)), np.eye(nz)], [-Minv_K, -Minv_D]])
     B_n = np.vstack([np.zeros((nz, so.B.shape[1])), Minv_B])
     perm, states = state_order(plant)

@@ -286,7 +286,17 @@ class NonlinearPlant:
             for p in self.parts
             if not p.inv.complete and p.inv.n_modes  # a rigid appendage loses nothing
         )
-        self._build()
+
+    #: casadi functions made by :meth:`_build` on first use (the symbolic assembly grows
+    #: faster than the model: seconds at 200 modes, which an analytic linearisation about
+    #: inertial hold never needs)
+    _LAZY = frozenset({"f_mass_rhs", "f_energy", "f_momentum", "f_com", "f_kin", "f_xdot"})
+
+    def __getattr__(self, name: str) -> object:
+        if name in NonlinearPlant._LAZY and "layout" in self.__dict__:
+            self._build()
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     # ------------------------------------------------------------------ assembly
     def kinetic_blocks(

@@ -180,9 +180,12 @@ def test_general_h1_path(monkeypatch):
         speed_terms.AppendageConstants.of(p.spec, p.inv, sc.bus.com_offset).H1_antisym
         for p in base.parts
     )
+    # the casadi functions are built on first use: build these two before the patch
+    n_base = base.f_mass_rhs.n_instructions()
+    assert ref.f_mass_rhs is not None
     monkeypatch.setattr(speed_terms.AppendageConstants, "of", staticmethod(general))
     new = NonlinearPlant(sc, wheels=WHEELS)
-    assert new.f_mass_rhs.n_instructions() > base.f_mass_rhs.n_instructions()
+    assert new.f_mass_rhs.n_instructions() > n_base
     rng = np.random.default_rng(3)
     for x, w in _states(new, rng, 5, radius=3e4):
         M_n, r_n = _mass_rhs(new, x, w)
