@@ -49,8 +49,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--method",
         choices=[m.value for m in Method],
-        default="ad",
-        help="AD Jacobian of the nonlinear model (default) or the analytic form",
+        default="analytic",
+        help="the analytic form (default; numpy, no casadi Jacobian) or the AD Jacobian of "
+        "the nonlinear model (the reference construction; same matrices to round-off)",
     )
     p.add_argument(
         "--static-correction",

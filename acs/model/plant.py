@@ -105,7 +105,7 @@ def linear_model(
     hinge_angles: dict[str, float] | None = None,
     truncation: Truncation | None = None,
     formulation: Formulation = Formulation.EXACT,
-    method: Method = Method.AD,
+    method: Method = Method.ANALYTIC,
     static_correction: bool = False,
     name: str | None = None,
 ) -> tuple[LinearModel, tuple[TruncationReport, ...]]:
@@ -148,8 +148,12 @@ def _with_static_correction(
     formulation: Formulation,
 ) -> LinearModel:
     full = NonlinearPlant(sc, formulation=formulation, gravity_gradient=plant.gravity_gradient)
-    tr_f = trim(full, op)
-    so_f = jacobian_second_order(full, op, tr_f)
+    tr_f = trim(full, op, method=lin.method)
+    so_f = (
+        jacobian_second_order(full, op, tr_f)
+        if lin.method is Method.AD
+        else analytic_second_order(full, tr_f)
+    )
     Lf = full.layout
     # Full coordinate index of each kept coordinate z_k = (theta, phi, kept modes).
     kept_idx = list(range(3 + Lf.nh))
