@@ -58,9 +58,11 @@ def _embed_col(j: Jet, n_cols: int, cols: slice) -> Jet:
     n = j.n
     v = np.zeros((3, n_cols))
     d = np.zeros((n, 3, n_cols))
-    dd = np.zeros((n, n, 3, n_cols))
     v[:, cols] = j.v
     d[:, :, cols] = j.d
+    if j.dd is None:
+        return Jet(v, d, None)
+    dd = np.zeros((n, n, 3, n_cols))
     dd[:, :, :, cols] = j.dd
     return Jet(v, d, dd)
 
@@ -131,17 +133,23 @@ def _local_jets(
     # J_O = C I C^T + m K(p, p) + 2 (p.CS) I - p CS^T - CS p^T   (dynamics.md §2)
     J_O = (C @ I_loc) @ C.T + Jet.const(inv.mass * (p @ p * np.eye(3) - np.outer(p, p)), ns)
     J_O = J_O + times_identity(dot(P, CS)).scale(2.0) - outer(P, CS) - outer(CS, P)
-    g = Jet.const(np.zeros((3, ns)), ns)
+    # g (the M_{omega, s_dot} coupling) is needed to first order only: first-order jets,
+    # no (n, n, 3, n) second derivatives.
+    g = Jet.const(np.zeros((3, ns)), ns, first_order=True)
+    C1, CS1, P1 = C.first(), CS.first(), P.first()
     M_ss = np.zeros((ns, ns))
     if n:
-        W = Jet.const(skew(p), ns) @ (C @ Jet.const(inv.P_t, ns)) + C @ H
+        Pt = Jet.const(inv.P_t, ns, first_order=True)
+        W = Jet.const(skew(p), ns, first_order=True) @ (C1 @ Pt) + C1 @ H.first()
         g = g + _embed_col(W, ns, modal)
         M_ss[modal, modal] = inv.M_q
     if hinge_index is not None:
-        e = Jet.const(app.axis, ns)
+        e = Jet.const(app.axis, ns, first_order=True)
         e_hat = app.C_b0.T @ app.axis
-        w_phi = cross(P, cross(e, CS)) + _mv(C @ I_loc, Jet.const(e_hat, ns))
-        col = Jet(w_phi.v[:, None], w_phi.d[..., None], w_phi.dd[..., None])
+        w_phi = cross(P1, cross(e, CS1)) + _mv(
+            C1 @ I_loc.first(), Jet.const(e_hat, ns, first_order=True)
+        )
+        col = Jet(w_phi.v[:, None], w_phi.d[..., None], None)
         g = g + _embed_col(col, ns, slice(hinge_index, hinge_index + 1))
         M_ss[hinge_index, hinge_index] = e_hat @ I_loc.v @ e_hat
         if n:
@@ -152,8 +160,7 @@ def _local_jets(
 
 def _scatter_add(total: Jet, part: Jet, idx: np.ndarray, *, columns: bool = False) -> None:
     """``total += part`` in place, ``part`` a jet over the coordinates ``idx`` of ``total``'s
-    (``columns``: its last axis is over ``idx`` too, as for ``g``). ``g``'s second derivatives
-    are not accumulated: nothing downstream reads them (``total.dd`` of ``g`` stays zero)."""
+    (``columns``: its last axis is over ``idx`` too, as for ``g``, a first-order jet)."""
     if columns:
         total.v[:, idx] += part.v
         total.d[np.ix_(idx, np.arange(3), idx)] += part.d
@@ -194,7 +201,7 @@ def second_order_model(
     m_tot = sc.bus.mass + sum(p.inv.mass for p in parts)
     f = Jet.const(np.zeros(3), ns)
     J = Jet.const(sc.bus.J, ns)
-    g = Jet(np.zeros((3, ns)), np.zeros((ns, 3, ns)), np.zeros(0))  # g.dd: never read
+    g = Jet(np.zeros((3, ns)), np.zeros((ns, 3, ns)), None)  # first order: g.dd never read
     M_ss = np.zeros((ns, ns))
     K = np.zeros((nu, nu))
     Dm = np.zeros((nu, nu))
