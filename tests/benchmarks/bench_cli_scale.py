@@ -19,6 +19,7 @@ import argparse
 import math
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -44,10 +45,19 @@ def model_file(n_modes: int, folder: Path) -> Path:
     return path
 
 
-def timed(cmd: list[str]) -> float:
+def timed(cmd: list[str]) -> tuple[float, float]:
+    """Wall time and CPU time (user + system of the child: steadier under load)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def median_of(cmd: list[str], repeat: int) -> tuple[float, float]:
+    runs = [timed(cmd) for _ in range(repeat)]
+    return statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs)
 
 
 def main() -> None:
@@ -60,31 +70,37 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         cases = [("seed", SEED)] + [(str(n), model_file(n, folder)) for n in args.modes]
-        floor = statistics.median(timed([*py, "-c", "import numpy"]) for _ in range(3))
-        print(f"python -c 'import numpy': {floor:.2f} s; load average {os.getloadavg()[0]:.1f}")
-        print(f"{'modes':>6} {'modes s':>8} {'linearise s':>11} {'growth m/l':>11} {'load':>5}")
+        floor = median_of([*py, "-c", "import numpy"], 3)
+        print(
+            f"python -c 'import numpy': {floor[0]:.2f} s wall, {floor[1]:.2f} CPU-s; "
+            f"load average {os.getloadavg()[0]:.1f}"
+        )
+        print(
+            f"{'modes':>6} {'modes s':>8} {'CPU-s':>6} {'linearise s':>11} {'CPU-s':>6} "
+            f"{'growth CPU m/l':>14} {'load':>5}"
+        )
         prev = None
         for label, path in cases:
-            t_m = statistics.median(
-                timed([*acs, "modes", str(path), "--json"]) for _ in range(args.repeat)
-            )
+            t_m, c_m = median_of([*acs, "modes", str(path), "--json"], args.repeat)
             out = folder / f"lin_{label}.npz"
-            t_l = statistics.median(
-                timed([*acs, "linearise", str(path), "--out", str(out), "--force", "--json"])
-                for _ in range(args.repeat)
-            )
+            cmd = [*acs, "linearise", str(path), "--out", str(out), "--force", "--json"]
+            t_l, c_l = median_of(cmd, args.repeat)
             growth = ""
             if label != "seed" and prev is not None:
                 n0, m0, l0 = prev
                 n = int(label)
                 growth = (
-                    f"{math.log(t_m / m0) / math.log(n / n0):.2f}/"
-                    f"{math.log(t_l / l0) / math.log(n / n0):.2f}"
+                    f"{math.log(c_m / m0) / math.log(n / n0):.2f}/"
+                    f"{math.log(c_l / l0) / math.log(n / n0):.2f}"
                 )
             if label != "seed":
-                prev = (int(label), t_m, t_l)
+                prev = (int(label), c_m, c_l)
             load = os.getloadavg()[0]
-            print(f"{label:>6} {t_m:>8.2f} {t_l:>11.2f} {growth:>11} {load:>5.1f}", flush=True)
+            print(
+                f"{label:>6} {t_m:>8.2f} {c_m:>6.2f} {t_l:>11.2f} {c_l:>6.2f} {growth:>14} "
+                f"{load:>5.1f}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":
