@@ -194,34 +194,11 @@ def second_order_model(
         Unit orbit radius vector in bus axes and ``mu/R^3`` for the gravity-gradient terms
         (``n2_gg = 0``: none).
     """
-    hinged = [i for i, p in enumerate(parts) if p.spec.hinged]
-    nh = len(hinged)
+    nh = sum(p.spec.hinged for p in parts)
     ns = s0.size
     nu = 3 + ns
     m_tot = sc.bus.mass + sum(p.inv.mass for p in parts)
-    f = Jet.const(np.zeros(3), ns)
-    J = Jet.const(sc.bus.J, ns)
-    g = Jet(np.zeros((3, ns)), np.zeros((ns, 3, ns)), None)  # first order: g.dd never read
-    M_ss = np.zeros((ns, ns))
-    K = np.zeros((nu, nu))
-    Dm = np.zeros((nu, nu))
-    start = nh
-    for k, part in enumerate(parts):
-        hi = hinged.index(k) if part.spec.hinged else None
-        modal = slice(start, start + part.inv.n_modes)
-        start = modal.stop
-        fk, Jk, gk, Mk, idx = appendage_jets(
-            part, sc_point(sc, part), s0, ns=ns, hinge_index=hi, modal=modal
-        )
-        _scatter_add(f, fk, idx)
-        _scatter_add(J, Jk, idx)
-        _scatter_add(g, gk, idx, columns=True)
-        M_ss[np.ix_(idx, idx)] += Mk
-        K[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.K_q
-        Dm[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.C_q
-        if hi is not None:
-            K[3 + hi, 3 + hi] = part.spec.k_spring
-            Dm[3 + hi, 3 + hi] = part.spec.c_damper
+    f, J, g, M_ss, K, D = _assemble(sc, parts, s0)
     B_s = np.moveaxis(f.d, 0, -1)  # (3, ns): d f / d s
     M_ws = g.v
     if exact:
@@ -239,39 +216,95 @@ def second_order_model(
     Bz[0:3, 3 + nh :] = np.eye(3)
     for i in range(nh):
         Bz[3 + i, 3 + i] = 1.0
-    D = Dm.copy()
     if w0 is not None and np.any(w0):
-        # N[:, j] = dM/ds_j [w0; 0]
-        N = np.zeros((nu, ns))
-        N[0:3] = (J.d @ w0).T
-        N[3:] = np.einsum("jal,a->lj", g.d, w0)  # d_j (g^T w0)[l]
-        if exact:
-            fw = np.cross(f.v, w0)
-            dfw = np.cross(f.d, w0)  # (ns, 3): d_j f x w0
-            N[3:] += (np.einsum("ljc,c->lj", f.dd, fw) + B_s.T @ dfw.T) / m_tot
-        h0 = J.v @ w0
-        Wm = np.zeros((nu, nu))
-        Wm[0:3, 0:3] = skew(w0)
-        Ps = np.zeros((ns, nu))
-        Ps[:, 3:] = np.eye(ns)
-        Ew = np.zeros((3, nu))
-        Ew[:, 0:3] = np.eye(3)
-        rot_rows = -skew(h0) @ Ew + skew(w0) @ Ew @ M0  # coefficient of delta-u, attitude rows
-        D += M0 @ Wm + N @ Ps
-        D[0:3] += rot_rows
-        D[3:] -= N.T
-        K[0:3] += rot_rows @ Wm + skew(w0) @ N[0:3] @ Ps
-        K[3:] += -N.T @ Wm
-        K[3:, 3:] -= 0.5 * np.einsum("a,jlab,b->jl", w0, J.dd, w0)  # centrifugal
+        _add_rotating_frame(D, K, M0, f, J, g, w0, m_tot if exact else None)
     if n2_gg and R_hat is not None:
-        Rx = skew(R_hat)
-        JR = J.v @ R_hat
-        K[0:3, 0:3] -= 3 * n2_gg * (-skew(JR) @ Rx + Rx @ J.v @ Rx)
-        K[0:3, 3:] -= 3 * n2_gg * (Rx @ (J.d @ R_hat).T)
-        tr_dd = np.trace(J.dd, axis1=2, axis2=3)
-        K[3:, 3:] += 0.5 * n2_gg * (3 * np.einsum("a,jlab,b->jl", R_hat, J.dd, R_hat) - tr_dd)
-        K[3:, 0:3] += 3 * n2_gg * (J.d @ R_hat) @ Rx
+        _add_gravity_gradient(K, J, R_hat, n2_gg)
     return SecondOrder(M=M0, D=D, K=K, B=Bz)
+
+
+def _assemble(
+    sc: Spacecraft, parts: tuple[PlantPart, ...], s0: np.ndarray
+) -> tuple[Jet, Jet, Jet, np.ndarray, np.ndarray, np.ndarray]:
+    """First moment ``f``, inertia ``J`` and coupling ``g`` jets of the whole spacecraft
+    about the bus CoM, the shape speed block ``M_ss``, and the structural ``K``, ``D``."""
+    hinged = [i for i, p in enumerate(parts) if p.spec.hinged]
+    ns = s0.size
+    nu = 3 + ns
+    f = Jet.const(np.zeros(3), ns)
+    J = Jet.const(sc.bus.J, ns)
+    g = Jet(np.zeros((3, ns)), np.zeros((ns, 3, ns)), None)  # first order: g.dd never read
+    M_ss = np.zeros((ns, ns))
+    K = np.zeros((nu, nu))
+    Dm = np.zeros((nu, nu))
+    start = len(hinged)
+    for k, part in enumerate(parts):
+        hi = hinged.index(k) if part.spec.hinged else None
+        modal = slice(start, start + part.inv.n_modes)
+        start = modal.stop
+        fk, Jk, gk, Mk, idx = appendage_jets(
+            part, sc_point(sc, part), s0, ns=ns, hinge_index=hi, modal=modal
+        )
+        _scatter_add(f, fk, idx)
+        _scatter_add(J, Jk, idx)
+        _scatter_add(g, gk, idx, columns=True)
+        M_ss[np.ix_(idx, idx)] += Mk
+        K[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.K_q
+        Dm[3 + modal.start : 3 + modal.stop, 3 + modal.start : 3 + modal.stop] = part.inv.C_q
+        if hi is not None:
+            K[3 + hi, 3 + hi] = part.spec.k_spring
+            Dm[3 + hi, 3 + hi] = part.spec.c_damper
+    return f, J, g, M_ss, K, Dm
+
+
+def _add_rotating_frame(
+    D: np.ndarray,
+    K: np.ndarray,
+    M0: np.ndarray,
+    f: Jet,
+    J: Jet,
+    g: Jet,
+    w0: np.ndarray,
+    m_tot: float | None,
+) -> None:
+    """Gyroscopic and centrifugal terms of a reference rate ``w0`` (in place; ``m_tot``:
+    the exact form's ``1/m`` corrections, None for the small-mass form)."""
+    nu = M0.shape[0]
+    ns = nu - 3
+    B_s = np.moveaxis(f.d, 0, -1)
+    # N[:, j] = dM/ds_j [w0; 0]
+    N = np.zeros((nu, ns))
+    N[0:3] = (J.d @ w0).T
+    N[3:] = np.einsum("jal,a->lj", g.d, w0)  # d_j (g^T w0)[l]
+    if m_tot is not None:
+        fw = np.cross(f.v, w0)
+        dfw = np.cross(f.d, w0)  # (ns, 3): d_j f x w0
+        N[3:] += (np.einsum("ljc,c->lj", f.dd, fw) + B_s.T @ dfw.T) / m_tot
+    h0 = J.v @ w0
+    Wm = np.zeros((nu, nu))
+    Wm[0:3, 0:3] = skew(w0)
+    Ps = np.zeros((ns, nu))
+    Ps[:, 3:] = np.eye(ns)
+    Ew = np.zeros((3, nu))
+    Ew[:, 0:3] = np.eye(3)
+    rot_rows = -skew(h0) @ Ew + skew(w0) @ Ew @ M0  # coefficient of delta-u, attitude rows
+    D += M0 @ Wm + N @ Ps
+    D[0:3] += rot_rows
+    D[3:] -= N.T
+    K[0:3] += rot_rows @ Wm + skew(w0) @ N[0:3] @ Ps
+    K[3:] += -N.T @ Wm
+    K[3:, 3:] -= 0.5 * np.einsum("a,jlab,b->jl", w0, J.dd, w0)  # centrifugal
+
+
+def _add_gravity_gradient(K: np.ndarray, J: Jet, R_hat: np.ndarray, n2_gg: float) -> None:
+    """Gravity-gradient torque stiffness and shape loads (in place)."""
+    Rx = skew(R_hat)
+    JR = J.v @ R_hat
+    K[0:3, 0:3] -= 3 * n2_gg * (-skew(JR) @ Rx + Rx @ J.v @ Rx)
+    K[0:3, 3:] -= 3 * n2_gg * (Rx @ (J.d @ R_hat).T)
+    tr_dd = np.trace(J.dd, axis1=2, axis2=3)
+    K[3:, 3:] += 0.5 * n2_gg * (3 * np.einsum("a,jlab,b->jl", R_hat, J.dd, R_hat) - tr_dd)
+    K[3:, 0:3] += 3 * n2_gg * (J.d @ R_hat) @ Rx
 
 
 def sc_point(sc: Spacecraft, part: PlantPart) -> np.ndarray:
