@@ -5,7 +5,7 @@ Format (SI with unit suffixes; everything but ``schema_version`` and ``duration_
     schema_version = 1
     duration_s = 1000.0
     output_step_s = 0.1          # output grid (default 0.1 s); input segments start on it
-    integrator_step_s = 0.0025   # ETDRK4 step (default 2.5 ms)
+    integrator_step_s = 0.0025   # ETDRK4 step (default: from the highest kept mode)
     gravity_gradient = false     # default: true when the model has an [orbit]
     formulation = "exact"        # or "small_mass"
 
@@ -148,12 +148,19 @@ class OpenLoopScenario:
             w[3 + L.nh : 6 + L.nh] = seg.array("disturbance_torque_Nm", (3,), default=np.zeros(3))
             w[6 + L.nh : 9 + L.nh] = seg.array("force_N", (3,), default=np.zeros(3))
             segments.append(InputSegment(t_start=t0, t_end=t1, w=w))
+        if top.has("integrator_step_s"):
+            step = top.number("integrator_step_s", positive=True)
+        else:  # from the highest kept mode and the 1e-10 drift target (acs.sim.step)
+            from acs.sim.step import default_step
+
+            angles = {h: float(x0[L.s.start + i]) for i, h in enumerate(L.hinge_names)}
+            step = default_step(plant, hinge_angles=angles)
         try:
             run = OpenLoopRun(
                 x0=x0,
                 duration=top.number("duration_s", positive=True),
                 output_step=top.number("output_step_s", default=0.1, positive=True),
-                step=top.number("integrator_step_s", default=0.0025, positive=True),
+                step=step,
                 segments=tuple(segments),
             )
         except AcsInputError as exc:
