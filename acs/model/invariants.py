@@ -31,6 +31,7 @@ is ``False`` and the plant says so).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -214,3 +215,30 @@ def check_mass_orthogonal(inv: ModalInvariants, *, rtol: float = 1e-6) -> None:
             f"cross modal mass {rel[i, j]:.3g} (tolerance {rtol:g}); give generalised masses "
             "or re-export mass-normalised modes"
         )
+
+
+#: ``id(modes) -> (weakref to modes, checked invariants)``: one computation per modal data
+#: object, however many plants, truncations and mode tables a command builds from it
+_CACHE: dict[int, tuple[weakref.ref, ModalInvariants]] = {}
+
+
+def checked_invariants(data: NodalModes | InterfaceModes, name: str) -> ModalInvariants:
+    """:func:`invariants` of ``data``, checked mass-orthogonal (errors name the appendage
+    ``name``), computed once per data object (modal data are frozen: the object's identity
+    stands for its content)."""
+    key = id(data)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0]() is data:
+        return hit[1]
+    full = invariants(data)
+    try:
+        check_mass_orthogonal(full)
+    except ModelError as exc:  # re-raise with the appendage's name
+        raise ModelError(f"appendage {name!r}: {exc}") from None
+    for k in [k for k, (ref, _) in _CACHE.items() if ref() is None]:
+        del _CACHE[k]
+    try:
+        _CACHE[key] = (weakref.ref(data), full)
+    except TypeError:  # not weak-referenceable: no cache
+        pass
+    return full

@@ -32,14 +32,13 @@ torque ``r x F``).
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from acs.errors import ModelError
-from acs.model.invariants import ModalInvariants, check_mass_orthogonal, invariants
+from acs.model.invariants import ModalInvariants, checked_invariants
 from acs.model.options import Formulation
 from acs.model.spec import Appendage, Spacecraft
 from acs.model.speed_terms import (
@@ -208,37 +207,11 @@ class PlantPart:
     keep: np.ndarray  # indices of kept modes in the appendage's full mode list
 
 
-#: ``id(modes) -> (weakref to modes, checked invariants)``: one computation per modal data
-#: object, however many plants, truncations and mode tables a command builds from it
-_INVARIANTS: dict[int, tuple[weakref.ref, ModalInvariants]] = {}
-
-
-def _full_invariants(app: Appendage) -> ModalInvariants:
-    """The mass-orthogonality-checked invariants of ``app.modes``, computed once per data
-    object (modal data are frozen: the object's identity is its content)."""
-    key = id(app.modes)
-    hit = _INVARIANTS.get(key)
-    if hit is not None and hit[0]() is app.modes:
-        return hit[1]
-    full = invariants(app.modes)
-    try:
-        check_mass_orthogonal(full)
-    except ModelError as exc:  # re-raise with the appendage's name
-        raise ModelError(f"appendage {app.name!r}: {exc}") from None
-    for k in [k for k, (ref, _) in _INVARIANTS.items() if ref() is None]:
-        del _INVARIANTS[k]
-    try:
-        _INVARIANTS[key] = (weakref.ref(app.modes), full)
-    except TypeError:  # not weak-referenceable: no cache
-        pass
-    return full
-
-
 def plant_parts(sc: Spacecraft, keep: dict[str, np.ndarray] | None = None) -> tuple[PlantPart, ...]:
     """Invariants of every appendage (computed once), with optional mode selection."""
     parts = []
     for app in sc.appendages:
-        full = _full_invariants(app)
+        full = checked_invariants(app.modes, app.name)
         k = np.arange(full.n_modes) if keep is None or app.name not in keep else keep[app.name]
         parts.append(PlantPart(spec=app, inv=full.select(k), keep=np.asarray(k)))
     return tuple(parts)

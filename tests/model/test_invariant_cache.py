@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 
-from acs.model import nonlinear
+from acs.model import invariants as inv_module
 from acs.model.invariants import invariants
 from acs.model.nonlinear import plant_parts
 from tests.model.conftest_models import seed_sat
@@ -21,8 +21,8 @@ def test_invariants_computed_once_per_modal_data(monkeypatch) -> None:  # noqa: 
         calls.append(id(modes))
         return invariants(modes)
 
-    monkeypatch.setattr(nonlinear, "invariants", counting)
-    nonlinear._INVARIANTS.clear()
+    monkeypatch.setattr(inv_module, "invariants", counting)
+    inv_module._CACHE.clear()
     first = plant_parts(sc)
     again = plant_parts(sc, {a.name: np.arange(2) for a in sc.appendages})
     assert len(calls) == len(sc.appendages)  # the second call computed nothing
