@@ -316,7 +316,25 @@ class ModalResponse:
             rigid_tol=tol_s,
             **common,  # type: ignore[arg-type]
         )
-        # Self-check against the backward-stable Schur-form solve (module docstring).
+        return ev._checked(A, B, C, T, Z, Bb, Cb, kappa, check_tol)
+
+    def _checked(
+        self,
+        A: FloatArray,
+        B: FloatArray,
+        C: FloatArray,
+        T: FloatArray,
+        Z: FloatArray,
+        Bb: FloatArray,
+        Cb: FloatArray,
+        kappa: FloatArray,
+        check_tol: float,
+    ) -> ModalResponse:
+        """Self-check of the modal sum against the backward-stable Schur-form (or direct)
+        solve (module docstring): ``self`` with its error when within ``check_tol``, else the
+        accurate evaluator with contour-refined poles and residues."""
+        ev, n, dt, tol_s, D = self, A.shape[0], self.dt, self.rigid_tol, self.D
+        ins, outs = self.input_labels, self.output_labels
         exact: DirectEvaluator | SchurEvaluator
         if n <= DIRECT_MAX_STATES:
             exact = DirectEvaluator(*balance_system(A, B, C)[:3])
