@@ -105,25 +105,7 @@ def run(args: argparse.Namespace) -> int:
             rs.path(mat),
             {k: (v.astype(object) if v.dtype.kind == "U" else v) for k, v in arrays.items()},
         )
-    poles = np.linalg.eigvals(np.array(sys.A))
-    osc = poles[poles.imag > 1e-9]
-    summary = {
-        "model": sc.name,
-        "operating_point": args.operating_point,
-        "formulation": lin.formulation.value,
-        "method": lin.method.value,
-        "n_states": sys.nstates,
-        "n_inputs": sys.ninputs,
-        "n_outputs": sys.noutputs,
-        "inputs": list(sys.input_labels),
-        "outputs_pointing": [o for o in sys.output_labels if o not in sys.state_labels],
-        "trim_inputs": dict(zip(list(sys.input_labels), lin.trim.w0.tolist(), strict=True)),
-        "elastic_freq_hz": sorted((np.abs(osc) / (2 * np.pi)).tolist()),
-        "truncation": [r.to_dict() for r in reports],
-        "warnings": list(lin.warnings),
-        "files": [str(out), str(mat)],
-        "elapsed_s": elapsed,
-    }
+    summary = _summary(args, sc.name, lin, reports, (out, mat), elapsed)
     if args.json:
         print_json(summary)
         return 0
@@ -148,3 +130,27 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: {w}")
     print(f"  wrote {out} and {mat}")
     return 0
+
+
+def _summary(args, model, lin, reports, files, elapsed):  # noqa: ANN001, ANN202
+    """The machine-readable summary of a linearisation (``--json``)."""
+    sys = lin.ss
+    poles = np.linalg.eigvals(np.array(sys.A))
+    osc = poles[poles.imag > 1e-9]
+    return {
+        "model": model,
+        "operating_point": args.operating_point,
+        "formulation": lin.formulation.value,
+        "method": lin.method.value,
+        "n_states": sys.nstates,
+        "n_inputs": sys.ninputs,
+        "n_outputs": sys.noutputs,
+        "inputs": list(sys.input_labels),
+        "outputs_pointing": [o for o in sys.output_labels if o not in sys.state_labels],
+        "trim_inputs": dict(zip(list(sys.input_labels), lin.trim.w0.tolist(), strict=True)),
+        "elastic_freq_hz": sorted((np.abs(osc) / (2 * np.pi)).tolist()),
+        "truncation": [r.to_dict() for r in reports],
+        "warnings": list(lin.warnings),
+        "files": [str(f) for f in files],
+        "elapsed_s": elapsed,
+    }
