@@ -316,7 +316,25 @@ class ModalResponse:
             rigid_tol=tol_s,
             **common,  # type: ignore[arg-type]
         )
-        # Self-check against the backward-stable Schur-form solve (module docstring).
+        return ev._checked(A, B, C, T, Z, Bb, Cb, kappa, check_tol)
+
+    def _checked(
+        self,
+        A: FloatArray,
+        B: FloatArray,
+        C: FloatArray,
+        T: FloatArray,
+        Z: FloatArray,
+        Bb: FloatArray,
+        Cb: FloatArray,
+        kappa: FloatArray,
+        check_tol: float,
+    ) -> ModalResponse:
+        """Self-check of the modal sum against the backward-stable Schur-form (or direct)
+        solve (module docstring): ``self`` with its error when within ``check_tol``, else the
+        accurate evaluator with contour-refined poles and residues."""
+        ev, n, dt, tol_s, D = self, A.shape[0], self.dt, self.rigid_tol, self.D
+        ins, outs = self.input_labels, self.output_labels
         exact: DirectEvaluator | SchurEvaluator
         if n <= DIRECT_MAX_STATES:
             exact = DirectEvaluator(*balance_system(A, B, C)[:3])
@@ -554,10 +572,26 @@ def _pole_names(
     return tuple(names)
 
 
-def frequency_response(sys: ct.StateSpace, omega: FloatArray) -> ComplexArray:
-    """``G(j omega)`` of ``sys`` (all channels), shape ``(len(omega), ny, nu)``, via
+def frequency_response(
+    model: ct.StateSpace | LinearModel,
+    omega: FloatArray,
+    *,
+    inputs: tuple[str, ...] | None = None,
+    outputs: tuple[str, ...] | None = None,
+) -> ComplexArray:
+    """``G(j omega)`` of ``model`` (the named channels, default all), shape
+    ``(len(omega), ny, nu)``.
+
+    An acs :class:`~acs.model.linearise.LinearModel` is evaluated by
+    :func:`acs.analysis.freqresp_so.plant_response` (the second-order solve, no
+    eigen-decomposition, whenever the outputs are positions); a ``StateSpace`` by
     :class:`ModalResponse`: one ``O(n^3)`` decomposition, then ``O(n)`` per frequency."""
-    return ModalResponse.from_statespace(sys).frequency_response(omega)
+    if isinstance(model, ct.StateSpace):
+        ev = ModalResponse.from_statespace(model, inputs=inputs, outputs=outputs)
+        return ev.frequency_response(omega)
+    from acs.analysis.freqresp_so import plant_response
+
+    return plant_response(model, inputs=inputs, outputs=outputs).frequency_response(omega)
 
 
 __all__ = [

@@ -57,6 +57,7 @@ from acs.analysis.freqresp import ATTITUDES, TORQUES, _indices
 from acs.errors import AcsInputError
 
 if TYPE_CHECKING:
+    from acs.analysis.freqresp import ModalResponse
     from acs.model.linearise import LinearModel
 
 ComplexArray = NDArray[np.complex128]
@@ -90,6 +91,22 @@ def _mode_scales(K: FloatArray, D: FloatArray, M: FloatArray) -> dict[str, Float
     }
 
 
+def _low_rank_svd(B: FloatArray, k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Leading ``k`` singular triplets of ``B`` (all when ``B`` is small): a range sketch
+    ``B (B^T B Omega)`` with a fixed Gaussian ``Omega`` (one power step, deterministic),
+    orthonormalised, then the SVD of its ``k x n`` projection -- ``O(m n k)`` instead of
+    ``O(m n min(m, n))``. Exact for rank ``< k`` up to round-off; singular values past the
+    sketch are not seen, so a caller that finds ``k`` above its tolerance must treat ``B``
+    as not of low rank (and the caller's residual check catches any miss)."""
+    m, n = B.shape
+    if min(m, n) <= 2 * k:
+        return np.linalg.svd(B, full_matrices=False)
+    omega = np.random.default_rng(0).standard_normal((n, k))
+    Qb = np.linalg.qr(B @ (B.T @ (B @ omega)))[0]
+    u, s, vt = np.linalg.svd(Qb.T @ B, full_matrices=False)
+    return Qb @ u, s, vt
+
+
 def diagonal_plus_low_rank(
     A: FloatArray, *, tol: float, max_rank: int
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -111,39 +128,48 @@ def diagonal_plus_low_rank(
         return np.diag(A).copy(), zero, zero, off
     P, Q = np.arange(0, n, 2), np.arange(1, n, 2)
 
-    def trunc(B: FloatArray) -> tuple[FloatArray, FloatArray]:
-        X, s, Yt = np.linalg.svd(B, full_matrices=False)
+    def trunc(B: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        X, s, Yt = _low_rank_svd(B, max_rank + 8)
         r = int(np.sum(s > tol))
-        return X[:, :r] * s[:r], Yt[:r].T
+        return X[:, :r], s[:r], Yt[:r].T
 
-    XS, Y = trunc(A[np.ix_(P, Q)])
-    XS2, Y2 = trunc(A[np.ix_(Q, P)])
-    if max(XS.shape[1], XS2.shape[1]) > max_rank:
+    X, S, Y = trunc(A[np.ix_(P, Q)])  # A_PQ = X S Y^T, orthonormal X (over P), Y (over Q)
+    X2, S2, Y2 = trunc(A[np.ix_(Q, P)])  # A_QP = X2 S2 Y2^T
+    if max(S.size, S2.size) > max_rank:
         return np.diag(A).copy(), zero, zero, off
 
     def core(Xl: FloatArray, Yr: FloatArray, idx: np.ndarray) -> FloatArray:
-        # Least squares for T in A[idx, idx] ~ Xl T Yr^T over the off-diagonal entries.
+        # Least squares for T in A[idx, idx] ~ Xl T Yr^T over the off-diagonal entries. With
+        # orthonormal Xl, Yr the normal matrix over all entries is I; the diagonal entries
+        # (rows z_i = kron(x_i, y_i)) are taken out: (I - Z^T Z) vec T = vec(Xl^T A Yr) - Z^T a.
         ra, rb = Xl.shape[1], Yr.shape[1]
         if not ra or not rb:
             return np.zeros((ra, rb))
-        m = idx.size
-        design = np.einsum("ia,jb->ijab", Xl, Yr).reshape(m * m, ra * rb)
-        mask = ~np.eye(m, dtype=bool).ravel()
-        rhs = A[np.ix_(idx, idx)].ravel()
-        t = np.linalg.lstsq(design[mask], rhs[mask], rcond=None)[0]
-        return t.reshape(ra, rb)
+        Aii = A[np.ix_(idx, idx)]
+        Z = (Xl[:, :, None] * Yr[:, None, :]).reshape(idx.size, ra * rb)
+        G = np.eye(ra * rb) - Z.T @ Z
+        rhs = (Xl.T @ Aii @ Yr).ravel() - Z.T @ np.diag(Aii)
+        return np.linalg.lstsq(G, rhs, rcond=None)[0].reshape(ra, rb)
 
-    T = core(XS, Y2, P)
-    T2 = core(XS2, Y, Q)
-    L = np.zeros_like(A)
-    L[np.ix_(P, Q)] = XS @ Y.T
-    L[np.ix_(Q, P)] = XS2 @ Y2.T
-    L[np.ix_(P, P)] = XS @ T @ Y2.T
-    L[np.ix_(Q, Q)] = XS2 @ T2 @ Y.T
-    Ul, s, Vt = np.linalg.svd(L)
+    T = core(X, Y2, P)  # L_PP = X T Y2^T
+    T2 = core(X2, Y, Q)  # L_QQ = X2 T2 Y^T
+    # L = Lf Rf^T with the factors known (rows P: X [T Y2^T | S Y^T], rows Q: X2 [S2 Y2^T |
+    # T2 Y^T]): its SVD from two thin QRs and a small core, O(n r^2) instead of O(n^3).
+    ra, rb = S.size, S2.size
+    if not ra + rb:
+        return np.diag(A).copy(), zero, zero, off
+    Lf = np.zeros((n, ra + rb))
+    Rf = np.zeros((n, ra + rb))
+    Lf[P, :ra], Lf[Q, ra:] = X, X2
+    Rf[P, :ra], Rf[Q, :ra] = Y2 @ T.T, Y * S
+    Rf[P, ra:], Rf[Q, ra:] = Y2 * S2, Y @ T2.T
+    Q1, R1 = np.linalg.qr(Lf)
+    Q2, R2 = np.linalg.qr(Rf)
+    u, s, vt = np.linalg.svd(R1 @ R2.T)
     r = int(np.sum(s > tol))
     if r > max_rank:
         return np.diag(A).copy(), zero, zero, off
+    Ul, Vt = Q1 @ u, vt @ Q2.T
     U, V = Ul[:, :r] * s[:r], Vt[:r].T
     L = U @ V.T
     delta = np.diag(A - L).copy()
@@ -249,6 +275,9 @@ class SecondOrderResponse:
         self._ql = {k: X[np.ix_(diag_idx, lead)] for k, X in mats.items()}
         self._B_l, self._B_q = B_in[lead], B_in[diag_idx]
         self._C_l, self._C_q = C_out[:, lead], C_out[:, diag_idx]
+        self._products = _coupling_products(
+            self._lq, self._ql, U, V, self._kinds, self._B_q, self._C_q
+        )
 
     def _fit(
         self, mats: dict[str, FloatArray], q: np.ndarray, max_rank: int
@@ -291,25 +320,9 @@ class SecondOrderResponse:
         ``lin.second_order``. Outputs must be positions (combinations of ``theta``, hinge
         angles and modal coordinates, e.g. pointing outputs), without feedthrough."""
         sys, so = lin.sys, lin.second_order
-        n = so.M.shape[0]
-        labels = list(sys.state_labels)
-        pos = lin.roles.positions()
-        if len(pos) != n:
-            raise AcsInputError(
-                f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "
-                "coordinates"
-            )
-        vel = np.setdiff1d(np.arange(len(labels)), pos)
-        iu = _indices(list(sys.input_labels), inputs, "input", sys.name)
-        iy = _indices(list(sys.output_labels), outputs, "output", sys.name)
-        C = np.asarray(sys.C, dtype=float)[iy]
-        Dft = np.asarray(sys.D, dtype=float)[np.ix_(iy, iu)]
-        if np.any(C[:, vel]) or np.any(Dft):
-            raise AcsInputError(
-                f"{sys.name}: outputs {list(outputs)} depend on rates or have a feedthrough "
-                "(e.g. the static correction of dropped modes); SecondOrderResponse evaluates "
-                "position outputs only: use acs.analysis.ModalResponse"
-            )
+        pos, iu, C, why = _position_channels(lin, inputs, outputs)
+        if why:
+            raise AcsInputError(f"{why}: use acs.analysis.ModalResponse")
         # The position states appear in z order: theta, hinge angles, modes per appendage.
         return cls(
             so.M,
@@ -349,20 +362,61 @@ class SecondOrderResponse:
             ) from None
         if w.ndim != 1 or not np.all(np.isfinite(w)):
             raise AcsInputError("omega: expected a 1-D array of finite frequencies (rad/s)")
+        if self._products is not None:
+            return self._evaluate_products(w)
+        return self._evaluate_factored(w)
+
+    def _lead_and_diagonal(self, w: FloatArray) -> tuple[ComplexArray, ComplexArray]:
+        """``S_ll(w)`` (nw, nl, nl) and ``1 / diag(S_qq(w))`` (nw, nq)."""
+        S_ll = _lin_comb(self._ll, w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / _lin_comb(self._diag, w)
+        return S_ll, inv
+
+    def _evaluate_products(self, w: FloatArray) -> ComplexArray:
+        """Every coupling entry a monomial in ``j w`` (:func:`_coupling_products`): the
+        frequency-dependent sums over the modes are one real matrix product for the grid,
+        ``[Re; Im](1 / diag S_qq) @ W``, then scaled by ``(j w)^k``."""
+        nw, nl, r = w.size, self._lead.size, self._U.shape[1]
+        na = nl + r
+        W, blocks = self._products
+        S_ll, inv = self._lead_and_diagonal(w)
+        Y = np.empty((nw, W.shape[1]), complex)
+        with np.errstate(invalid="ignore", over="ignore"):
+            Y.real = inv.real @ W
+            Y.imag = inv.imag @ W
+        jw = 1j * w
+        acc: dict[str, ComplexArray] = {}
+        for role, k, shape, a, b in blocks:
+            t = Y[:, a:b].reshape(nw, *shape)
+            if k:
+                t = t * (jw**k)[:, None, None]
+            acc[role] = acc[role] + t if role in acc else t
+        Sig = np.zeros((nw, na, na), complex)
+        Sig[:, :nl, :nl] = S_ll
+        Sig[:, nl:, nl:] = -np.eye(r)
+        if "sig" in acc:
+            Sig -= acc["sig"]
+        rhs = np.zeros((nw, na, self.ninputs), complex)
+        rhs[:, :nl] = self._B_l
+        if "rhs" in acc:
+            rhs -= acc["rhs"]
+        X = _solve(Sig, rhs)
+        with np.errstate(invalid="ignore"):
+            out = self._C_l @ X[:, :nl]
+            if "cb" in acc:
+                out = out + acc["cb"]
+            if "cr" in acc:
+                out = out - acc["cr"] @ X
+        return out
+
+    def _evaluate_factored(self, w: FloatArray) -> ComplexArray:
+        """General couplings (an entry mixing stiffness, damping and inertia): the coupling
+        rows and columns formed at each frequency, then one batched product per frequency."""
         nw, nl, nq, r = w.size, self._lead.size, self._q.size, self._U.shape[1]
         ny, nu = self.noutputs, self.ninputs
         c = np.stack([np.ones(nw), 1j * w, -(w * w)]).astype(complex)  # (3, nw): K, D, M
-
-        def lin_comb(parts: dict[str, FloatArray]) -> ComplexArray:
-            # K - w^2 M + j w D at every frequency: (nw, *shape)
-            Kp, Dp, Mp = (parts[k] for k in _NAMES)
-            ww = w.reshape(-1, *([1] * Kp.ndim))
-            out = np.empty((nw, *Kp.shape), complex)
-            out.real = Kp - (ww * ww) * Mp
-            out.imag = ww * Dp
-            return out
-
-        S_ll = lin_comb(self._ll)  # (nw, nl, nl)
+        S_ll, inv = self._lead_and_diagonal(w)
         na = nl + r
         Sig = np.zeros((nw, na, na), complex)
         Sig[:, :nl, :nl] = S_ll
@@ -370,14 +424,11 @@ class SecondOrderResponse:
         rhs = np.zeros((nw, na, nu), complex)
         rhs[:, :nl] = self._B_l
         if nq:
-            d = lin_comb(self._diag)  # (nw, nq)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                inv = 1.0 / d
             Lw = np.empty((nw, na, nq), complex)
-            Lw[:, :nl] = lin_comb(self._lq)
+            Lw[:, :nl] = _lin_comb(self._lq, w)
             Lw[:, nl:] = self._V.T
             Rw = np.empty((nw, nq, na), complex)
-            Rw[:, :, :nl] = lin_comb(self._ql)
+            Rw[:, :, :nl] = _lin_comb(self._ql, w)
             Rw[:, :, nl:] = self._U[None] * c[self._kinds].T[:, None, :]
             LD = Lw * inv[:, None, :]
             Sig -= LD @ Rw
@@ -390,6 +441,124 @@ class SecondOrderResponse:
                 zq = inv[:, :, None] * (self._B_q[None] - Rw @ X)
                 out = out + self._C_q @ zq
         return out.reshape(nw, ny, nu)
+
+
+def _lin_comb(parts: dict[str, FloatArray], w: FloatArray) -> ComplexArray:
+    """``K - w^2 M + j w D`` of ``parts`` at every frequency: ``(nw, *shape)``."""
+    Kp, Dp, Mp = (parts[k] for k in _NAMES)
+    ww = w.reshape(-1, *([1] * Kp.ndim))
+    out = np.empty((w.size, *Kp.shape), complex)
+    out.real = Kp - (ww * ww) * Mp
+    out.imag = ww * Dp
+    return out
+
+
+#: Power of ``j w`` multiplying the K, D and M parts of ``S = K + j w D + (j w)^2 M``.
+_POWERS = {"K": 0, "D": 1, "M": 2}
+
+
+def _coupling_products(
+    lq: dict[str, FloatArray],
+    ql: dict[str, FloatArray],
+    U: FloatArray,
+    V: FloatArray,
+    kinds: np.ndarray,
+    B_q: FloatArray,
+    C_q: FloatArray,
+) -> tuple[FloatArray, list[tuple[str, int, tuple[int, int], int, int]]] | None:
+    """The mode sums of :class:`SecondOrderResponse` as products ``(1 / diag S_qq) @ W``.
+
+    The coupling rows ``[S_lq; V^T]`` and columns ``[S_ql, U F]`` are sums of ``(j w)^p X_p``;
+    when no entry mixes two powers (each is a monomial: e.g. only ``M_lq`` couples the lead
+    block to the modes, as at inertial hold), every product ``row_iq col_qj / S_qq`` is a
+    monomial ``(j w)^(p + p') x_iq y_qj / S_qq`` and the sums over ``q`` group by the total
+    power without changing a single term. Returns ``W`` (nq, m) and its column blocks
+    ``(role, power, shape, start, stop)``, roles ``sig`` (the Schur complement), ``rhs`` (the
+    ``B_q`` part of the right-hand side), ``cb``/``cr`` (the ``C_q`` outputs); None when an
+    entry mixes powers (an expanded sum could then cancel: the factored form is used).
+    """
+    nq = U.shape[0]
+    r = U.shape[1]
+    rows = {k: np.vstack([lq[k], V.T if k == "K" else np.zeros((r, nq))]) for k in _NAMES}
+    cols = {k: np.hstack([ql[k], U * (kinds == i)[None, :]]) for i, k in enumerate(_NAMES)}
+    for parts in (rows, cols):
+        if np.any(sum((p != 0).astype(int) for p in parts.values()) > 1):
+            return None
+    if not nq:
+        return np.zeros((0, 0)), []
+    mats: dict[tuple[str, int], FloatArray] = {}
+
+    def add(role: str, k: int, x: FloatArray) -> None:
+        if np.any(x):
+            mats[(role, k)] = mats[(role, k)] + x if (role, k) in mats else x
+
+    for a in _NAMES:
+        for b in _NAMES:
+            add("sig", _POWERS[a] + _POWERS[b], np.einsum("iq,qj->qij", rows[a], cols[b]))
+        if np.any(B_q):
+            add("rhs", _POWERS[a], np.einsum("iq,qu->qiu", rows[a], B_q))
+        if np.any(C_q):
+            add("cr", _POWERS[a], np.einsum("yq,qj->qyj", C_q, cols[a]))
+    if np.any(B_q) and np.any(C_q):
+        add("cb", 0, np.einsum("yq,qu->qyu", C_q, B_q))
+    blocks, start = [], 0
+    for (role, k), x in mats.items():
+        size = x.shape[1] * x.shape[2]
+        blocks.append((role, k, (x.shape[1], x.shape[2]), start, start + size))
+        start += size
+    W = np.hstack([x.reshape(nq, -1) for x in mats.values()]) if mats else np.zeros((nq, 0))
+    return W, blocks
+
+
+def _position_channels(
+    lin: LinearModel, inputs: tuple[str, ...], outputs: tuple[str, ...]
+) -> tuple[list[int], list[int], FloatArray, str]:
+    """Position states, input indices and output rows of ``lin.sys`` for the channels, and
+    why :class:`SecondOrderResponse` cannot evaluate them (empty when it can). Unknown
+    channel names raise :class:`AcsInputError`."""
+    sys, n = lin.sys, lin.second_order.M.shape[0]
+    labels = list(sys.state_labels)
+    pos = list(lin.roles.positions())  # from the layout (acs.model.roles), not the labels
+    iu = _indices(list(sys.input_labels), inputs, "input", sys.name)
+    iy = _indices(list(sys.output_labels), outputs, "output", sys.name)
+    C = np.asarray(sys.C, dtype=float)[iy]
+    if len(pos) != n:
+        why = f"{sys.name}: {len(pos)} position states in the StateSpace but {n} second-order "
+        return pos, iu, C, why + "coordinates"
+    vel = np.setdiff1d(np.arange(len(labels)), pos)
+    Dft = np.asarray(sys.D, dtype=float)[np.ix_(iy, iu)]
+    if np.any(C[:, vel]) or np.any(Dft):
+        why = (
+            f"{sys.name}: outputs {list(outputs)} depend on rates or have a feedthrough (e.g. "
+            "the static correction of dropped modes); SecondOrderResponse evaluates position "
+            "outputs only"
+        )
+        return pos, iu, C, why
+    return pos, iu, C, ""
+
+
+def plant_response(
+    lin: LinearModel,
+    *,
+    inputs: tuple[str, ...] | None = TORQUES,
+    outputs: tuple[str, ...] | None = ATTITUDES,
+) -> SecondOrderResponse | ModalResponse:
+    """The fastest accurate frequency-response evaluator of an acs linear plant.
+
+    :class:`SecondOrderResponse` (no eigen-decomposition; modes whose coupling is not of low
+    rank solved densely, ``allow_dense=True``) when the outputs are positions without
+    feedthrough, else :class:`~acs.analysis.freqresp.ModalResponse`. Evaluate with
+    ``.frequency_response(omega)`` (rad/s, both classes; their ``__call__`` differ:
+    ``omega`` against ``s``). ``inputs``/``outputs`` None: every signal.
+    """
+    from acs.analysis.freqresp import ModalResponse
+
+    sys = lin.sys
+    ins = tuple(sys.input_labels) if inputs is None else tuple(inputs)
+    outs = tuple(sys.output_labels) if outputs is None else tuple(outputs)
+    if _position_channels(lin, ins, outs)[3]:
+        return ModalResponse.from_linear_model(lin, inputs=ins, outputs=outs)
+    return SecondOrderResponse.from_linear_model(lin, inputs=ins, outputs=outs, allow_dense=True)
 
 
 def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
@@ -409,4 +578,4 @@ def _solve(A: ComplexArray, b: ComplexArray) -> ComplexArray:
     return x
 
 
-__all__ = ["SecondOrderResponse", "diagonal_plus_low_rank"]
+__all__ = ["SecondOrderResponse", "diagonal_plus_low_rank", "plant_response"]

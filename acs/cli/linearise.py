@@ -49,8 +49,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--method",
         choices=[m.value for m in Method],
-        default="ad",
-        help="AD Jacobian of the nonlinear model (default) or the analytic form",
+        default="analytic",
+        help="the analytic form (default; numpy, no casadi Jacobian) or the AD Jacobian of "
+        "the nonlinear model (the reference construction; same matrices to round-off)",
     )
     p.add_argument(
         "--static-correction",
@@ -97,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _arrays(lin) -> dict[str, np.ndarray]:  # noqa: ANN001
     """The arrays of the output files: matrices, signal names, trim."""
-    sys = lin.sys
+    sys = lin.ss  # the matrices: no python-control needed
     return {
         "A": np.array(sys.A),
         "B": np.array(sys.B),
@@ -113,7 +114,7 @@ def _arrays(lin) -> dict[str, np.ndarray]:  # noqa: ANN001
 
 def _summary(args, model: str, lin, reports, *, files: list[str]) -> dict:  # noqa: ANN001
     """The ``--json`` summary (also what the text summary prints)."""
-    sys = lin.sys
+    sys = lin.ss  # the matrices: no python-control needed
     poles = np.linalg.eigvals(np.array(sys.A))
     osc = poles[poles.imag > 1e-9]
     return {
@@ -135,7 +136,7 @@ def _summary(args, model: str, lin, reports, *, files: list[str]) -> dict:  # no
 
 
 def _print_summary(args, summary: dict, lin, reports) -> None:  # noqa: ANN001
-    sys = lin.sys
+    sys = lin.ss  # the matrices: no python-control needed
     print(
         f"{summary['model']}: {sys.nstates} states, {sys.ninputs} inputs, {sys.noutputs} "
         f"outputs ({args.operating_point}, {lin.formulation.value}, {lin.method.value}; "

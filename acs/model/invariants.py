@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from acs.errors import ModelError
+from acs.memo import Memo
 from acs.model.spec import FloatArray, InterfaceModes, NodalModes
 
 
@@ -214,3 +215,24 @@ def check_mass_orthogonal(inv: ModalInvariants, *, rtol: float = 1e-6) -> None:
             f"cross modal mass {rel[i, j]:.3g} (tolerance {rtol:g}); give generalised masses "
             "or re-export mass-normalised modes"
         )
+
+
+#: checked invariants per modal data object (its owner: modal data are frozen, so the
+#: object's identity stands for its content): one computation however many plants,
+#: truncations and mode tables a command builds from it
+_INVARIANTS: Memo[ModalInvariants] = Memo("model.invariants", maxsize=32)
+
+
+def checked_invariants(data: NodalModes | InterfaceModes, name: str) -> ModalInvariants:
+    """:func:`invariants` of ``data``, checked mass-orthogonal (errors name the appendage
+    ``name``), computed once per data object (:mod:`acs.memo`)."""
+
+    def make() -> ModalInvariants:
+        full = invariants(data)
+        try:
+            check_mass_orthogonal(full)
+        except ModelError as exc:  # re-raise with the appendage's name
+            raise ModelError(f"appendage {name!r}: {exc}") from None
+        return full
+
+    return _INVARIANTS.get("checked", make, owner=data)

@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
-import control as ct
 import numpy as np
 
 from acs.errors import AcsNumericalError, ModelError
@@ -37,6 +37,10 @@ from acs.model.nonlinear import Formulation, Layout, NonlinearPlant
 from acs.model.options import Method, Reference
 from acs.model.roles import Role, StateRoles, state_roles
 from acs.model.spec import FloatArray, Spacecraft, skew
+from acs.model.statespace import NamedStateSpace
+
+if TYPE_CHECKING:
+    import control as ct
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -177,7 +181,6 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     stiffness, so the trims agree to the iteration's tolerance.
     """
     L = plant.layout
-    chart = _chart(plant, op)
     s0 = np.zeros(L.ns)
     for name, ang in op.hinge_angles.items():
         if name not in L.hinge_names:
@@ -190,6 +193,9 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     for i, part in enumerate(p for p in plant.parts if p.spec.hinged):
         if part.spec.name not in op.hinge_angles:
             s0[i] = part.spec.phi_ref
+    if method is Method.ANALYTIC and op.reference is Reference.INERTIAL:
+        return _trim_inertial(plant, s0)
+    chart = _chart(plant, op)
     xi = np.zeros(2 * (3 + L.ns))
     zero_dd = np.zeros(3 + L.ns)
     w = np.zeros(L.nw)
@@ -207,6 +213,24 @@ def trim(plant: NonlinearPlant, op: OperatingPoint, *, method: Method = Method.A
     w0[0:3] = -r[0:3]
     w0[3 : 3 + L.nh] = -r[3 : 3 + L.nh]
     return Trim(s0=s0, w0=w0, rate=chart.w_L, R_hat=chart.R_hat, n2=chart.n2)
+
+
+def _trim_inertial(plant: NonlinearPlant, s0: np.ndarray) -> Trim:
+    """The trim about inertial hold without the casadi model. At rest with no reference rate
+    (and no gravity gradient: the inertial chart drops it) the residual of the equations of
+    motion is the potential's gradient alone, ``(0, k (phi - phi_ref), sym(K_q) eta)``
+    (:meth:`NonlinearPlant.mass_rhs_expr`): the modal rows vanish at ``eta = 0`` exactly,
+    which is where the Newton iteration of :func:`trim` stops at once, and the hinge
+    torques hold the springs. Same trim as the casadi route (tests/model/
+    test_linearise_analytic.py compares them)."""
+    L = plant.layout
+    w0 = np.zeros(3 + L.nh + 3)
+    hinged = [p for p in plant.parts if p.spec.hinged]
+    for i, part in enumerate(hinged):
+        w0[3 + i] = -part.spec.k_spring * (s0[i] - part.spec.phi_ref)
+    s0 = s0.copy()
+    s0[L.nh :] = 0.0
+    return Trim(s0=s0, w0=w0, rate=np.zeros(3), R_hat=None, n2=0.0)
 
 
 def _stiffness(
@@ -290,9 +314,12 @@ def analytic_second_order(plant: NonlinearPlant, tr: Trim) -> SecondOrder:
 
 @dataclass(frozen=True, kw_only=True)
 class LinearModel:
-    """A linearised plant: the named ``StateSpace`` plus what produced it."""
+    """A linearised plant: the named state space plus what produced it.
 
-    sys: ct.StateSpace
+    ``ss`` holds the matrices and names without python-control; :attr:`sys` is the same system
+    as a ``control.StateSpace``, built (and python-control imported) on first use."""
+
+    ss: NamedStateSpace
     second_order: SecondOrder
     trim: Trim
     reference: Reference
@@ -300,6 +327,11 @@ class LinearModel:
     method: Method
     layout: Layout
     warnings: tuple[str, ...] = ()
+
+    @functools.cached_property
+    def sys(self) -> ct.StateSpace:
+        """The plant as a python-control ``StateSpace`` (converted once, on first use)."""
+        return self.ss.to_control()
 
     @property
     def roles(self) -> StateRoles:
@@ -337,13 +369,12 @@ def to_state_space(
     name: str,
     pointing: bool = True,
     s0: np.ndarray | None = None,
-) -> ct.StateSpace:
-    """First-order named ``StateSpace`` in spec order from the second-order form."""
+) -> NamedStateSpace:
+    """First-order named state space in spec order from the second-order form."""
     L = plant.layout
     nz = 3 + L.ns
-    Minv_K = np.linalg.solve(so.M, so.K)
-    Minv_D = np.linalg.solve(so.M, so.D)
-    Minv_B = np.linalg.solve(so.M, so.B)
+    X = np.linalg.solve(so.M, np.hstack([so.K, so.D, so.B]))  # one factorisation of M
+    Minv_K, Minv_D, Minv_B = X[:, :nz], X[:, nz : 2 * nz], X[:, 2 * nz :]
     A_n = np.block([[np.zeros((nz, nz)), np.eye(nz)], [-Minv_K, -Minv_D]])
     B_n = np.vstack([np.zeros((nz, so.B.shape[1])), Minv_B])
     perm, states = state_order(plant)
@@ -363,7 +394,16 @@ def to_state_space(
     inputs = (
         [f"T_{a}" for a in "xyz"] + [f"{h}_M_e" for h in L.hinge_names] + [f"Td_{a}" for a in "xyz"]
     )
-    return ct.ss(A, B, C, D, states=states, inputs=inputs, outputs=outputs, name=name)
+    return NamedStateSpace(
+        A=A,
+        B=B,
+        C=C,
+        D=D,
+        state_labels=tuple(states),
+        input_labels=tuple(inputs),
+        output_labels=tuple(outputs),
+        name=name,
+    )
 
 
 def pointing_outputs(
@@ -446,9 +486,9 @@ def linearise(
         else analytic_second_order(plant, tr)
     )
     check_mass_matrix(plant.sc, so.M)
-    sys = to_state_space(plant, so, name=name, s0=tr.s0)
+    ss = to_state_space(plant, so, name=name, s0=tr.s0)
     return LinearModel(
-        sys=sys,
+        ss=ss,
         second_order=so,
         trim=tr,
         reference=op.reference,

@@ -38,7 +38,7 @@ import casadi as ca
 import numpy as np
 
 from acs.errors import ModelError
-from acs.model.invariants import ModalInvariants, check_mass_orthogonal, invariants
+from acs.model.invariants import ModalInvariants, checked_invariants
 from acs.model.options import Formulation
 from acs.model.spec import Appendage, Spacecraft
 from acs.model.speed_terms import (
@@ -211,11 +211,7 @@ def plant_parts(sc: Spacecraft, keep: dict[str, np.ndarray] | None = None) -> tu
     """Invariants of every appendage (computed once), with optional mode selection."""
     parts = []
     for app in sc.appendages:
-        full = invariants(app.modes)
-        try:
-            check_mass_orthogonal(full)
-        except ModelError as exc:  # re-raise with the appendage's name
-            raise ModelError(f"appendage {app.name!r}: {exc}") from None
+        full = checked_invariants(app.modes, app.name)
         k = np.arange(full.n_modes) if keep is None or app.name not in keep else keep[app.name]
         parts.append(PlantPart(spec=app, inv=full.select(k), keep=np.asarray(k)))
     return tuple(parts)
@@ -286,7 +282,17 @@ class NonlinearPlant:
             for p in self.parts
             if not p.inv.complete and p.inv.n_modes  # a rigid appendage loses nothing
         )
-        self._build()
+
+    #: casadi functions made by :meth:`_build` on first use (the symbolic assembly grows
+    #: faster than the model: seconds at 200 modes, which an analytic linearisation about
+    #: inertial hold never needs)
+    _LAZY = frozenset({"f_mass_rhs", "f_energy", "f_momentum", "f_com", "f_kin", "f_xdot"})
+
+    def __getattr__(self, name: str) -> object:
+        if name in NonlinearPlant._LAZY and "layout" in self.__dict__:
+            self._build()
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     # ------------------------------------------------------------------ assembly
     def kinetic_blocks(

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import control as ct
 import numpy as np
 
 from acs.errors import AcsInputError
@@ -25,6 +24,7 @@ from acs.model.linearise import (
     Method,
     OperatingPoint,
     Reference,
+    analytic_second_order,
     jacobian_second_order,
     linearise,
     state_order,
@@ -76,7 +76,7 @@ def linear_model(
     hinge_angles: dict[str, float] | None = None,
     truncation: Truncation | None = None,
     formulation: Formulation = Formulation.EXACT,
-    method: Method = Method.AD,
+    method: Method = Method.ANALYTIC,
     static_correction: bool = False,
     name: str | None = None,
 ) -> tuple[LinearModel, tuple[TruncationReport, ...]]:
@@ -103,8 +103,12 @@ def _with_static_correction(
     formulation: Formulation,
 ) -> LinearModel:
     full = NonlinearPlant(sc, formulation=formulation, gravity_gradient=plant.gravity_gradient)
-    tr_f = trim(full, op)
-    so_f = jacobian_second_order(full, op, tr_f)
+    tr_f = trim(full, op, method=lin.method)
+    so_f = (
+        jacobian_second_order(full, op, tr_f)
+        if lin.method is Method.AD
+        else analytic_second_order(full, tr_f)
+    )
     Lf = full.layout
     # Full coordinate index of each kept coordinate z_k = (theta, phi, kept modes).
     kept_idx = list(range(3 + Lf.nh))
@@ -143,20 +147,10 @@ def _with_static_correction(
                     R[:, c] = C @ app.modes.phi_r[i][:, d - 3 - sl.start]
             rows.append(R)
             n_rows += 3
-    sys = lin.sys
+    sys = lin.ss
     Cn, Dn = np.array(sys.C), np.array(sys.D)
     Cp = np.vstack(rows)
     n_out = Cn.shape[0]
     Cn[n_out - n_rows :] += Cp @ G_x
     Dn[n_out - n_rows :] += Cp @ G_w
-    new = ct.ss(
-        sys.A,
-        sys.B,
-        Cn,
-        Dn,
-        states=sys.state_labels,
-        inputs=sys.input_labels,
-        outputs=sys.output_labels,
-        name=sys.name,
-    )
-    return replace(lin, sys=new)
+    return replace(lin, ss=sys.with_output(Cn, Dn))
