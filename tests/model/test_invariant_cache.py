@@ -22,7 +22,7 @@ def test_invariants_computed_once_per_modal_data(monkeypatch) -> None:  # noqa: 
         return invariants(modes)
 
     monkeypatch.setattr(inv_module, "invariants", counting)
-    inv_module._CACHE.clear()
+    inv_module._INVARIANTS.clear()
     first = plant_parts(sc)
     again = plant_parts(sc, {a.name: np.arange(2) for a in sc.appendages})
     assert len(calls) == len(sc.appendages)  # the second call computed nothing
