@@ -32,7 +32,12 @@ from scipy.optimize import minimize_scalar
 
 from acs.analysis.freqresp import FloatArray, PlantMode
 from acs.analysis.grid import GridSpec, mode_cluster
-from acs.analysis.loop import FeedbackLoop, LoopPoint, loop_at_a_time
+from acs.analysis.loop import (
+    FeedbackLoop,
+    LoopPoint,
+    PlantEvaluator,
+    loop_at_a_time,
+)
 from acs.analysis.margins import gain_crossings
 from acs.analysis.results import Result
 from acs.analysis.sampling import folded_frequency
@@ -102,6 +107,13 @@ class ModeCase(Result):
     phase_margin_deg : smallest ``|PM|`` of the window's 0 dB crossings (None if none).
     natural_omega : rad/s — the case's natural frequency of the mode (physical; the
         ``log(z)/dt`` image for a discrete plant); ``peak_omega`` is where it shows.
+    background_db : ``20 log10 |l0|`` at ``peak_omega``, ``l0`` the same channel's loop with
+        this mode's pole pair removed (the rigid body and the other modes); NaN when the
+        mode is not a physical one. Above 0 dB the mode shows *inside the bandwidth* (an
+        alias swept through DC, say), and ``peak_db`` is mostly this background, not a
+        resonance of the mode.
+    modal_db : ``20 log10 |l - l0|`` at ``peak_omega``: the mode's own contribution to the
+        loop gain there (NaN when not physical).
     """
 
     freq_scale: float
@@ -112,6 +124,14 @@ class ModeCase(Result):
     phase_deg: float
     phase_margin_deg: float | None
     natural_omega: float = float("nan")
+    background_db: float = float("nan")
+    modal_db: float = float("nan")
+
+    @property
+    def in_band(self) -> bool:
+        """The loop without the mode is above 0 dB where the mode peaks: the mode shows
+        inside the bandwidth and its "peak" is the loop's own gain there."""
+        return bool(self.background_db > 0.0)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,6 +152,8 @@ class ModeStabilisation(Result):
     peak_phase_margin_deg : the smallest distance over the cases of ``arg l`` at the peak
         from -180 deg: the phase margin the mode would have if its peak reached 0 dB (what
         a mode gain-stabilised by less than the required attenuation has to show).
+    peak_case : the case of ``worst_peak_db`` (its ``background_db``/``modal_db`` tell a
+        resonance above the loop from a mode that shows inside the bandwidth).
     """
 
     mode: PlantMode
@@ -145,6 +167,13 @@ class ModeStabilisation(Result):
     freq_uncertainty: float
     zeta_range: tuple[float, float]
     peak_phase_margin_deg: float = float("nan")
+    peak_case: ModeCase | None = None
+
+    @property
+    def in_band(self) -> bool:
+        """The worst peak lies inside the bandwidth (:attr:`ModeCase.in_band`): the mode is
+        not phase-stabilised at a resonance of its own; the rigid-body margins apply."""
+        return self.peak_case is not None and self.peak_case.in_band
 
     def headline(self) -> str:
         m = self.mode
@@ -261,9 +290,59 @@ def _case(
                 phase_margin_deg=pm,
             )
         )
-    best = max(per_channel, key=lambda c: c.peak_db)
+    j_best = max(range(len(per_channel)), key=lambda j: per_channel[j].peak_db)
+    best = per_channel[j_best]
+    if mode.physical:
+        best = _with_background(loop, at, mode, pole, plant, j_best, best)
     pms = [c.phase_margin_deg for c in per_channel if c.phase_margin_deg is not None]
     return _with_pm(best, min(pms) if pms else None)
+
+
+def _with_background(
+    loop: FeedbackLoop,
+    at: LoopPoint,
+    mode: PlantMode,
+    pole: complex | None,
+    plant: PlantEvaluator | None,
+    channel: int,
+    c: ModeCase,
+) -> ModeCase:
+    """``c`` with the loop gain without the mode, and the mode's own share, at its peak.
+
+    ``L = L0 + dL``, ``dL`` the loop through the mode's pole pair alone
+    (:meth:`FeedbackLoop.mode_image`, delays included): ``l0`` is the loop-at-a-time of
+    ``L0`` and the share ``l - l0`` is formed from ``dL`` directly
+    (:func:`_loop_at_a_time_change`), so that a share 1e-10 of a +100 dB background is not
+    lost to cancellation."""
+    w = np.array([c.peak_omega])
+    Pw, Kw = loop.responses(w, plant=plant)
+    dP = loop.mode_image(mode.index, w, pole=pole)
+    L, dL = (Kw @ Pw, Kw @ dP) if at is LoopPoint.INPUT else (Pw @ Kw, dP @ Kw)
+    L, dL = -loop.sign * L, -loop.sign * dL  # as FeedbackLoop.loop_response
+    L0 = L - dL
+    l0 = loop_at_a_time(L0, channel)[0]
+    share = _loop_at_a_time_change(L0[0], dL[0], channel)
+
+    def db(x: complex) -> float:
+        return float(20 * np.log10(abs(x))) if abs(x) > 0 else float("-inf")
+
+    return replace(c, background_db=db(l0), modal_db=db(share))
+
+
+def _loop_at_a_time_change(L0: np.ndarray, dL: np.ndarray, i: int) -> complex:
+    """``l_i(L0 + dL) - l_i(L0)`` exactly, each term proportional to ``dL``
+    (:func:`acs.analysis.loop.loop_at_a_time`: ``l_i = L_ii - L_ir (I + L_rr)^-1 L_ri``):
+    ``dL_ii - dL_ir A^-1 L_ri - L0_ir A^-1 dL_ri + L0_ir A^-1 dL_rr A0^-1 L0_ri`` with
+    ``A = I + L_rr``, ``A0 = I + L0_rr``."""
+    if L0.shape[0] == 1:
+        return complex(dL[0, 0])
+    r = [j for j in range(L0.shape[0]) if j != i]
+    L = L0 + dL
+    eye = np.eye(len(r))
+    A, A0 = eye + L[np.ix_(r, r)], eye + L0[np.ix_(r, r)]
+    y0 = L0[i, r] @ np.linalg.inv(A)  # L0_ir A^-1
+    out = dL[i, i] - dL[i, r] @ np.linalg.solve(A, L[r, i]) - y0 @ dL[r, i]
+    return complex(out + y0 @ dL[np.ix_(r, r)] @ np.linalg.solve(A0, L0[r, i]))
 
 
 def _with_pm(c: ModeCase, pm: float | None) -> ModeCase:
@@ -374,6 +453,7 @@ def mode_stabilisation(
         freq_uncertainty=unc.freq_uncertainty,
         zeta_range=(zlo, zhi),
         peak_phase_margin_deg=min(abs(180.0 - abs(c.phase_deg)) for c in cases),
+        peak_case=worst_peak,
     )
 
 

@@ -308,40 +308,67 @@ def sensitivity_table(review: DesignReview) -> Table:
     )
 
 
+def in_band(m) -> bool:  # noqa: ANN001
+    """A phase-stabilised mode whose worst peak lies inside the bandwidth
+    (:attr:`acs.analysis.flexible.ModeStabilisation.in_band`)."""
+    return m.kind.value == "phase" and bool(getattr(m, "in_band", False))
+
+
+def stabilisation_cells(m) -> tuple[str, str]:  # noqa: ANN001
+    """The "stabilised" and "attenuation dB" cells of a mode: a gain-stabilised mode's
+    attenuation; a phase-stabilised one's loop peak (> 0 dB: no attenuation); an in-band one
+    (its worst case shows where the loop without it is above 0 dB, e.g. an alias swept
+    through DC) the loop gain there named as the loop's, and the mode's own share."""
+    if m.kind.value == "gain":
+        return "gain", fmt(m.attenuation_db)
+    if not in_band(m):
+        return m.kind.value, f"– (peak {m.worst_peak_db:+.3g} dB > 0)"
+    pk = m.peak_case
+    return (
+        "in band",
+        f"– (|l| {pk.peak_db:+.3g} dB at {fmt(pk.peak_omega * HZ, 2)} Hz is the loop without "
+        f"the mode; the mode's own share {pk.modal_db:+.3g} dB)",
+    )
+
+
+FLEXIBLE_NOTE = (
+    "Each mode over a dispersion of ±{pct:g} % of the cantilever frequencies (every mode "
+    "moved together, by its stiffness share) and its damping ×0.5–1, loop-at-a-time at the "
+    "plant input; the worst case is named with its physical frequency. Frequencies are "
+    "physical (continuous-time); a mode above the Nyquist frequency is marked aliased with "
+    "the frequency at which it shows in the sampled loop. A phase-stabilised mode has no "
+    "attenuation (its loop peak is above 0 dB): its worst phase margin applies. In band: the "
+    "mode's worst case shows inside the bandwidth, where the loop without the mode is above "
+    "0 dB (an alias swept through DC at a multiple of the sampling rate, where the loop gain "
+    "is the rigid-body 1/s² term): that loop gain is no resonance of the mode, whose own share "
+    "is given; the rigid-body margins apply."
+)
+
+
 def flexible_tables(review: DesignReview) -> list[Table]:
     parts = []
     for disp, modes in review.flexible.items():
         rows = []
         for m in modes:
             w = m.worst_case
+            kind, attenuation = stabilisation_cells(m)
             rows.append(
                 [
                     m.mode.name,
                     fmt(m.mode.freq_hz),
                     alias_text(m.mode),
                     fmt(m.mode.zeta, 3),
-                    m.kind.value,
-                    fmt(m.attenuation_db)
-                    if m.kind.value == "gain"
-                    else f"– (peak {m.worst_peak_db:+.3g} dB > 0)",
+                    kind,
+                    attenuation,
                     fmt(m.worst_phase_margin_deg),
                     f"×{w.freq_scale:.3g} ({fmt(w.natural_omega * HZ)} Hz), ζ {w.zeta:.3g}, "
                     f"{w.channel}",
                 ]
             )
-        note = (
-            f"Each mode over a dispersion of ±{100 * disp:g} % of the cantilever "
-            f"frequencies (every mode moved together, by its stiffness share) and its damping "
-            f"×0.5–1, loop-at-a-time at the plant input; the worst case is named with its "
-            f"physical frequency. Frequencies are physical (continuous-time); a mode above the "
-            f"Nyquist frequency is marked aliased with the frequency at which it shows in the "
-            f"sampled loop. A phase-stabilised mode has no attenuation (its loop peak is "
-            f"above 0 dB): its worst phase margin applies."
-        )
         parts.append(
             Table(
                 title=f"Flexible modes, ±{100 * disp:g} % dispersion",
-                note=note,
+                note=FLEXIBLE_NOTE.format(pct=100 * disp),
                 head=[
                     "mode",
                     "Hz",
@@ -533,7 +560,9 @@ __all__ = [
     "Table",
     "disk_summary",
     "disk_summary_line",
+    "FLEXIBLE_NOTE",
     "flexible_tables",
+    "in_band",
     "flights_table",
     "fmt",
     "io_margin_row",
@@ -541,4 +570,5 @@ __all__ = [
     "peak_db_text",
     "report_tables",
     "requirement_rows",
+    "stabilisation_cells",
 ]

@@ -337,7 +337,8 @@ def _flexible_items(r: Requirement, modes: Sequence[ModeStabilisation]) -> list[
                     value=att,
                     passed=False,
                     note=f"not gain-stabilised: peak {m.worst_peak_db:+.3g} dB "
-                    f"(worst case x{m.worst_case.freq_scale:.3g}, {m.worst_case.channel})",
+                    f"(worst case x{m.worst_case.freq_scale:.3g}, {m.worst_case.channel})"
+                    + (", inside the bandwidth: the loop without the mode" if m.in_band else ""),
                 )
             )
         else:
