@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -191,9 +191,10 @@ class Table:
 
     Attributes
     ----------
-    title : caption (the PDF's page heading; the HTML's heading is the section's).
+    title : caption (the PDF's page heading, the HTML table's caption).
     head : column names.  rows : cells.  note : a paragraph that explains the table.
     left : how many leading columns are left-aligned.
+    section : the report section it belongs to (the HTML page's heading over it).
     """
 
     title: str
@@ -201,6 +202,7 @@ class Table:
     rows: Sequence[Sequence[str]]
     note: str = ""
     left: int = 1
+    section: str = ""
 
 
 def crossings_table(review: DesignReview) -> Table:
@@ -327,8 +329,13 @@ def stabilisation_cells(m) -> tuple[str, str]:  # noqa: ANN001
     return (
         "in band",
         f"– (|l| {pk.peak_db:+.3g} dB at {fmt(pk.peak_omega * HZ, 2)} Hz is the loop without "
-        f"the mode; the mode's own share {pk.modal_db:+.3g} dB)",
+        f"the mode; the mode's own share {_share_db(pk.modal_db)})",
     )
+
+
+def _share_db(db: float) -> str:
+    """The mode's share in dB; below -200 dB (1e-10: nothing of it shows) said so."""
+    return "< −200 dB" if db < -200.0 else f"{db:+.3g} dB"
 
 
 FLEXIBLE_NOTE = (
@@ -515,39 +522,55 @@ def full_model_table(review: DesignReview) -> Table:
     )
 
 
+def _in(section: str, tables: Sequence[Table]) -> list[Table]:
+    return [replace(t, section=section) for t in tables]
+
+
+def sweep_note(review: DesignReview) -> str:
+    sw = review.sweep
+    assert sw is not None
+    return (
+        f"{len(sw.points)} angles, every hinge at the same angle, plant relinearised, "
+        f"controller fixed; {len(sw.unstable)} unstable. The requirements hold at the "
+        "design's operating point; where a worst case here falls below a loop requirement's "
+        "limit it is marked."
+    )
+
+
 def report_tables(review: DesignReview) -> list[Table]:
-    """Every table of the HTML page after the requirements (which the PDF draws with their
-    verdict colours), in page order: what the PDF carries too."""
+    """Every table of the report after the requirements (which the PDF draws with their
+    verdict colours), in page order, each in its section: what the HTML page and the PDF
+    both show."""
     out: list[Table] = []
     if review.analysis.stability.stable:
-        out.append(
-            Table(
-                title="Margins on the design plant",
-                head=MARGIN_HEAD,
-                rows=margin_rows(review),
-                note=MARGIN_NOTE,
-                left=2,
-            )
+        margins = Table(
+            title="Margins on the design plant",
+            head=MARGIN_HEAD,
+            rows=margin_rows(review),
+            note=MARGIN_NOTE,
+            left=2,
         )
-        out += [sensitivity_table(review), poles_table(review), crossings_table(review)]
-        out += flexible_tables(review)
-    if review.full is not None and review.full.summary():
-        out.append(full_model_table(review))
+        loop = [margins, sensitivity_table(review), poles_table(review), crossings_table(review)]
+        out += _in("Margins (design plant)", loop)
+        out += _in("Flexible modes", flexible_tables(review))
+    if review.full is not None:
+        full = replace(full_model_table(review), note=f"{review.checks[-1].message}.")
+        out += _in("Full linear model (spillover)", [full])
     if review.sweep is not None:
-        out.append(
-            sweep_table(
-                review, review.sweep, angle_text, "Margins versus the hinge angle: worst cases"
-            )
+        t = sweep_table(
+            review, review.sweep, angle_text, "Margins versus the hinge angle: worst cases"
+        )
+        where = ", ".join(review.sweep_hinges)
+        out += _in(
+            f"Margins versus the hinge angle ({where})", [replace(t, note=sweep_note(review))]
         )
     if review.dispersion is not None:
-        out.append(dispersion_table(review))
-        out.append(
-            sweep_table(
-                review, review.dispersion, scales_text, "Modal dispersion sweep: worst cases"
-            )
+        worst = sweep_table(
+            review, review.dispersion, scales_text, "Modal dispersion sweep: worst cases"
         )
+        out += _in("Modal dispersion sweep", [dispersion_table(review), worst])
     if review.flights:
-        out.append(flights_table(review))
+        out += _in("Nonlinear flights", [flights_table(review)])
     return out
 
 
