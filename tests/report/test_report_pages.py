@@ -191,13 +191,14 @@ def test_unstable_report_has_pole_map_and_nyquist(wild) -> None:  # noqa: ANN001
 
 
 def test_report_figures_follow_the_rules(seed, wild) -> None:  # noqa: ANN001
-    kinds = set()
-    for review, _ in (seed, wild):
-        for f in review_figures(review):
-            check_readable(f.figure)
-            kinds.add(f.name)
-    # every kind the report draws, the slew flight and the hinge sweep included
-    assert {"bode_input", "margins_vs_hinge", "flight_slew_30deg", "nyquist_unstable"} <= kinds
+    """The figures test_bundled_figures does not see (it flies nothing and its designs are
+    stable): the seed's flights (the slew with its stepinfo) and the unstable design's."""
+    seed_figs = [f for f in review_figures(seed[0]) if f.name.startswith("flight_")]
+    assert {f.name for f in seed_figs} == {"flight_slew_30deg", "flight_hold_disturbance"}
+    wild_figs = review_figures(wild[0])
+    assert {f.name for f in wild_figs} >= {"poles", "root_locus", "nyquist_unstable"}
+    for f in seed_figs + wild_figs:
+        check_readable(f.figure)
 
 
 CHECK_JS = """<script>
