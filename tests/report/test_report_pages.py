@@ -193,11 +193,15 @@ def test_unstable_report_has_pole_map_and_nyquist(wild) -> None:  # noqa: ANN001
 def test_report_figures_follow_the_rules(seed, wild) -> None:  # noqa: ANN001
     """The figures test_bundled_figures does not see (it flies nothing and its designs are
     stable): the seed's flights (the slew with its stepinfo) and the unstable design's."""
-    seed_figs = [f for f in review_figures(seed[0]) if f.name.startswith("flight_")]
-    assert {f.name for f in seed_figs} == {"flight_slew_30deg", "flight_hold_disturbance"}
+    from acs.plotting.flight import plot_flight  # what review_figures draws for a flight
+
+    flights = seed[0].flights
+    assert {f.scenario for f in flights} == {"slew_30deg", "hold_disturbance"}
+    for f in flights:
+        check_readable(plot_flight(f.result))
     wild_figs = review_figures(wild[0])
     assert {f.name for f in wild_figs} >= {"poles", "root_locus", "nyquist_unstable"}
-    for f in seed_figs + wild_figs:
+    for f in wild_figs:
         check_readable(f.figure)
 
 
