@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -191,9 +191,10 @@ class Table:
 
     Attributes
     ----------
-    title : caption (the PDF's page heading; the HTML's heading is the section's).
+    title : caption (the PDF's page heading, the HTML table's caption).
     head : column names.  rows : cells.  note : a paragraph that explains the table.
     left : how many leading columns are left-aligned.
+    section : the report section it belongs to (the HTML page's heading over it).
     """
 
     title: str
@@ -201,6 +202,7 @@ class Table:
     rows: Sequence[Sequence[str]]
     note: str = ""
     left: int = 1
+    section: str = ""
 
 
 def crossings_table(review: DesignReview) -> Table:
@@ -308,40 +310,72 @@ def sensitivity_table(review: DesignReview) -> Table:
     )
 
 
+def in_band(m) -> bool:  # noqa: ANN001
+    """A phase-stabilised mode whose worst peak lies inside the bandwidth
+    (:attr:`acs.analysis.flexible.ModeStabilisation.in_band`)."""
+    return m.kind.value == "phase" and bool(getattr(m, "in_band", False))
+
+
+def stabilisation_cells(m) -> tuple[str, str]:  # noqa: ANN001
+    """The "stabilised" and "attenuation dB" cells of a mode: a gain-stabilised mode's
+    attenuation; a phase-stabilised one's loop peak (> 0 dB: no attenuation); an in-band one
+    (its worst case shows where the loop without it is above 0 dB, e.g. an alias swept
+    through DC) the loop gain there named as the loop's, and the mode's own share."""
+    if m.kind.value == "gain":
+        return "gain", fmt(m.attenuation_db)
+    if not in_band(m):
+        return m.kind.value, f"– (peak {m.worst_peak_db:+.3g} dB > 0)"
+    pk = m.peak_case
+    return (
+        "in band",
+        f"– (|l| {pk.peak_db:+.3g} dB at {fmt(pk.peak_omega * HZ, 2)} Hz is the loop without "
+        f"the mode; the mode's own share {_share_db(pk.modal_db)})",
+    )
+
+
+def _share_db(db: float) -> str:
+    """The mode's share in dB; below -200 dB (1e-10: nothing of it shows) said so."""
+    return "< −200 dB" if db < -200.0 else f"{db:+.3g} dB"
+
+
+FLEXIBLE_NOTE = (
+    "Each mode over a dispersion of ±{pct:g} % of the cantilever frequencies (every mode "
+    "moved together, by its stiffness share) and its damping ×0.5–1, loop-at-a-time at the "
+    "plant input; the worst case is named with its physical frequency. Frequencies are "
+    "physical (continuous-time); a mode above the Nyquist frequency is marked aliased with "
+    "the frequency at which it shows in the sampled loop. A phase-stabilised mode has no "
+    "attenuation (its loop peak is above 0 dB): its worst phase margin applies. In band: the "
+    "mode's worst case shows inside the bandwidth, where the loop without the mode is above "
+    "0 dB (an alias swept through DC at a multiple of the sampling rate, where the loop gain "
+    "is the rigid-body 1/s² term): that loop gain is no resonance of the mode, whose own share "
+    "is given; the rigid-body margins apply."
+)
+
+
 def flexible_tables(review: DesignReview) -> list[Table]:
     parts = []
     for disp, modes in review.flexible.items():
         rows = []
         for m in modes:
             w = m.worst_case
+            kind, attenuation = stabilisation_cells(m)
             rows.append(
                 [
                     m.mode.name,
                     fmt(m.mode.freq_hz),
                     alias_text(m.mode),
                     fmt(m.mode.zeta, 3),
-                    m.kind.value,
-                    fmt(m.attenuation_db)
-                    if m.kind.value == "gain"
-                    else f"– (peak {m.worst_peak_db:+.3g} dB > 0)",
+                    kind,
+                    attenuation,
                     fmt(m.worst_phase_margin_deg),
                     f"×{w.freq_scale:.3g} ({fmt(w.natural_omega * HZ)} Hz), ζ {w.zeta:.3g}, "
                     f"{w.channel}",
                 ]
             )
-        note = (
-            f"Each mode over a dispersion of ±{100 * disp:g} % of the cantilever "
-            f"frequencies (every mode moved together, by its stiffness share) and its damping "
-            f"×0.5–1, loop-at-a-time at the plant input; the worst case is named with its "
-            f"physical frequency. Frequencies are physical (continuous-time); a mode above the "
-            f"Nyquist frequency is marked aliased with the frequency at which it shows in the "
-            f"sampled loop. A phase-stabilised mode has no attenuation (its loop peak is "
-            f"above 0 dB): its worst phase margin applies."
-        )
         parts.append(
             Table(
                 title=f"Flexible modes, ±{100 * disp:g} % dispersion",
-                note=note,
+                note=FLEXIBLE_NOTE.format(pct=100 * disp),
                 head=[
                     "mode",
                     "Hz",
@@ -488,39 +522,55 @@ def full_model_table(review: DesignReview) -> Table:
     )
 
 
+def _in(section: str, tables: Sequence[Table]) -> list[Table]:
+    return [replace(t, section=section) for t in tables]
+
+
+def sweep_note(review: DesignReview) -> str:
+    sw = review.sweep
+    assert sw is not None
+    return (
+        f"{len(sw.points)} angles, every hinge at the same angle, plant relinearised, "
+        f"controller fixed; {len(sw.unstable)} unstable. The requirements hold at the "
+        "design's operating point; where a worst case here falls below a loop requirement's "
+        "limit it is marked."
+    )
+
+
 def report_tables(review: DesignReview) -> list[Table]:
-    """Every table of the HTML page after the requirements (which the PDF draws with their
-    verdict colours), in page order: what the PDF carries too."""
+    """Every table of the report after the requirements (which the PDF draws with their
+    verdict colours), in page order, each in its section: what the HTML page and the PDF
+    both show."""
     out: list[Table] = []
     if review.analysis.stability.stable:
-        out.append(
-            Table(
-                title="Margins on the design plant",
-                head=MARGIN_HEAD,
-                rows=margin_rows(review),
-                note=MARGIN_NOTE,
-                left=2,
-            )
+        margins = Table(
+            title="Margins on the design plant",
+            head=MARGIN_HEAD,
+            rows=margin_rows(review),
+            note=MARGIN_NOTE,
+            left=2,
         )
-        out += [sensitivity_table(review), poles_table(review), crossings_table(review)]
-        out += flexible_tables(review)
-    if review.full is not None and review.full.summary():
-        out.append(full_model_table(review))
+        loop = [margins, sensitivity_table(review), poles_table(review), crossings_table(review)]
+        out += _in("Margins (design plant)", loop)
+        out += _in("Flexible modes", flexible_tables(review))
+    if review.full is not None:
+        full = replace(full_model_table(review), note=f"{review.checks[-1].message}.")
+        out += _in("Full linear model (spillover)", [full])
     if review.sweep is not None:
-        out.append(
-            sweep_table(
-                review, review.sweep, angle_text, "Margins versus the hinge angle: worst cases"
-            )
+        t = sweep_table(
+            review, review.sweep, angle_text, "Margins versus the hinge angle: worst cases"
+        )
+        where = ", ".join(review.sweep_hinges)
+        out += _in(
+            f"Margins versus the hinge angle ({where})", [replace(t, note=sweep_note(review))]
         )
     if review.dispersion is not None:
-        out.append(dispersion_table(review))
-        out.append(
-            sweep_table(
-                review, review.dispersion, scales_text, "Modal dispersion sweep: worst cases"
-            )
+        worst = sweep_table(
+            review, review.dispersion, scales_text, "Modal dispersion sweep: worst cases"
         )
+        out += _in("Modal dispersion sweep", [dispersion_table(review), worst])
     if review.flights:
-        out.append(flights_table(review))
+        out += _in("Nonlinear flights", [flights_table(review)])
     return out
 
 
@@ -533,7 +583,9 @@ __all__ = [
     "Table",
     "disk_summary",
     "disk_summary_line",
+    "FLEXIBLE_NOTE",
     "flexible_tables",
+    "in_band",
     "flights_table",
     "fmt",
     "io_margin_row",
@@ -541,4 +593,5 @@ __all__ = [
     "peak_db_text",
     "report_tables",
     "requirement_rows",
+    "stabilisation_cells",
 ]
