@@ -33,16 +33,19 @@ from acs.analysis import (
     ModeUncertainty,
     analyse_loop,
 )
+from acs.campaign.margins import campaign_analysis
 from acs.campaign.perturb import (
     actuator_matrix,
     hinge_angles,
     perturbed_spacecraft,
     sensor_matrices,
 )
+from acs.campaign.relin import fast_linear_model
 from acs.design.controller_design import ControllerDesign
 from acs.design.hardware import hinge_drives
 from acs.design.plant import design_plant
 from acs.design.spec import Quantity, Requirement
+from acs.errors import AcsInputError
 from acs.model.plant import linear_model
 from acs.model.spec import Spacecraft
 from acs.review.requirements import (
@@ -64,6 +67,14 @@ class Evaluator:
     sc: Spacecraft
     design: ControllerDesign
     requirements: tuple[Requirement, ...]
+    #: ``"fast"``: relinearised without casadi (:mod:`acs.campaign.relin`) and only the
+    #: analysis the requirements read (:mod:`acs.campaign.margins`); ``"full"``: the
+    #: general :func:`linear_model` and :func:`analyse_loop` of ``acs check``.
+    analysis: str = "fast"
+
+    def __post_init__(self) -> None:
+        if self.analysis not in ("fast", "full"):
+            raise AcsInputError(f"analysis must be 'fast' or 'full', got {self.analysis!r}")
 
     @property
     def quantities(self) -> tuple[str, ...]:
@@ -76,14 +87,17 @@ class Evaluator:
         moved = perturbed_spacecraft(self.sc, values)
         angles = dict(spec.plant.hinge_angles)
         angles.update(hinge_angles(self.sc, values))
-        lin, _ = linear_model(
-            moved,
+        kw = dict(
             reference=spec.plant.reference,
             hinge_angles=angles,
             truncation=spec.plant.truncation,
             static_correction=spec.plant.static_correction,
             name=spec.name,
         )
+        if self.analysis == "fast":
+            lin = fast_linear_model(moved, **kw)  # type: ignore[arg-type]
+        else:
+            lin, _ = linear_model(moved, **kw)  # type: ignore[arg-type]
         dp = design_plant(lin, hinge_drives=hinge_drives(spec.actuators))
         plant = _hardware(d.continuous_loop_plant(dp), values)
         delay, latency = d.loop_delays()
@@ -106,12 +120,15 @@ class Evaluator:
         """The loop analysis of the sample ``values`` and every requirement evaluated on it."""
         loop = self.loop(values)
         flex = any(r.quantity is Quantity.FLEXIBLE_ATTENUATION_DB for r in self.requirements)
-        a = analyse_loop(
-            loop,
-            settings=AnalysisSettings(
-                points=(LoopPoint.INPUT,), flexible=AT_SAMPLE if flex else None
-            ),
-        )
+        if self.analysis == "fast":
+            a = campaign_analysis(loop, self.requirements, flexible=AT_SAMPLE if flex else None)
+        else:
+            a = analyse_loop(
+                loop,
+                settings=AnalysisSettings(
+                    points=(LoopPoint.INPUT,), flexible=AT_SAMPLE if flex else None
+                ),
+            )
         out = []
         for r in self.requirements:
             flexible = {dispersion_of(r): a.flexible} if a.flexible is not None else None
