@@ -64,6 +64,9 @@ class CampaignSpec:
     parameters : the uncertain parameters, in file order (the columns of the design).
     sampler, samples, seed : the unit design (:func:`acs.campaign.distributions.unit_design`).
     requirements : ids of the design's loop requirements evaluated per sample (empty: all).
+    analysis : ``"fast"`` (only what the requirements read, relinearised without casadi:
+        :mod:`acs.campaign.margins`, :mod:`acs.campaign.relin`) or ``"full"`` (the general
+        linearisation and loop analysis of ``acs check``).
     statistics : :class:`Statistics`.
     worst_case : :class:`WorstCaseSettings` or None.
     """
@@ -76,6 +79,7 @@ class CampaignSpec:
     samples: int = 100
     seed: int = 0
     requirements: tuple[str, ...] = ()
+    analysis: str = "fast"
     statistics: Statistics = field(default_factory=Statistics)
     worst_case: WorstCaseSettings | None = None
     description: str = ""

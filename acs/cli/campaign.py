@@ -65,6 +65,7 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
         sc=sc,
         design=design(spec, sc),
         requirements=loop_requirements(spec.requirements, c.requirements),
+        analysis=c.analysis,
     )
     return c, ev
 
@@ -83,6 +84,7 @@ def _header(c, ev) -> dict:  # noqa: ANN001
         "seed": c.seed,
         "samples": c.count,
         "extendable": c.sampler in (Sampler.MONTE_CARLO, Sampler.SOBOL),
+        "analysis": c.analysis,
         "parameters": list(c.names),
         "quantities": list(ev.quantities),
         "sha256": {

@@ -29,6 +29,7 @@ _TOP = (
     "sampler",
     "samples",
     "requirements",
+    "analysis",
     "statistics",
     "worst_case",
     "parameter",
@@ -158,6 +159,7 @@ def parse_campaign(doc: dict, *, path: Path) -> CampaignSpec:
         samples=top.integer("samples", default=100, low=1, high=10_000_000),
         seed=top.integer("seed", default=0, low=0),
         requirements=_strings(top, "requirements"),
+        analysis=top.string("analysis", default="fast", choices=("fast", "full")),
         statistics=_statistics(top),
         worst_case=_worst_case(top),
     )
