@@ -12,7 +12,10 @@ resumable.
 Dask is imported only when a cluster is used: ``workers=N`` starts a
 :class:`distributed.LocalCluster` of ``N`` single-threaded worker processes (closed at the
 end), ``scheduler=ADDRESS`` connects to a running scheduler (``dask scheduler``; its workers
-must see the same files at the same paths).
+must run the same acs version). The evaluator (the designed controller, the nominal model)
+is built once in the calling process and sent to every worker (``Client.scatter``,
+broadcast): no worker reads a file or redesigns, and a worker that replaces a lost one
+fetches it from the others.
 """
 
 from __future__ import annotations
@@ -20,7 +23,6 @@ from __future__ import annotations
 import math
 import os
 import time
-import traceback
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -43,16 +45,21 @@ class Task:
     make: Callable[[], Evaluates]
     names: tuple[str, ...]
 
-    def __call__(self, k: int, row_values: tuple[float, ...]) -> Row:
+    def __call__(
+        self, k: int, row_values: tuple[float, ...], evaluator: Evaluates | None = None
+    ) -> Row:
+        """The row of sample ``k``; ``evaluator`` (the one sent to every worker) or, when
+        None, ``make()``'s. ``wall_s`` times the evaluation alone."""
         params = dict(zip(self.names, (float(v) for v in row_values), strict=True))
         t0 = time.perf_counter()
         try:
-            values = dict(self.make().evaluate(params))
+            ev = self.make() if evaluator is None else evaluator
+            t0 = time.perf_counter()
+            values = dict(ev.evaluate(params))
             status, error = "ok", ""
         except Exception as exc:  # noqa: BLE001 - a raising sample is data, not a crash
             values, status = {}, "error"
-            tb = traceback.extract_tb(exc.__traceback__)
-            where = f" ({tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""
+            where = _where(exc)
             error = f"{type(exc).__name__}: {exc}{where}"
         return {
             "sample": int(k),
@@ -62,6 +69,18 @@ class Task:
             "error": error,
             "wall_s": time.perf_counter() - t0,
         }
+
+
+def _where(exc: BaseException) -> str:
+    """`` (module:line)`` of the innermost frame of ``exc`` (by module name, which is the
+    same in every process; a file name is not for code a worker received by value)."""
+    tb = exc.__traceback__
+    if tb is None:
+        return ""
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    module = tb.tb_frame.f_globals.get("__name__", "?")
+    return f" ({module}:{tb.tb_lineno})"
 
 
 def run_samples(
@@ -99,8 +118,12 @@ def run_samples(
         except (OSError, ValueError, TypeError) as exc:
             raise AcsInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
     try:
+        # the evaluator built here, sent once to every worker (not rebuilt per worker: the
+        # design is seconds of work, and every worker then evaluates with the same object)
+        shared = client.scatter(task.make(), broadcast=True, hash=False)
         futures = [
-            client.submit(task, k, v, key=f"acs-sample-{k}-{id(task)}", pure=False) for k, v in todo
+            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}", pure=False)
+            for k, v in todo
         ]
         for fut in as_completed(futures):
             on_row(fut.result())

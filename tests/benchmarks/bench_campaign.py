@@ -3,57 +3,57 @@
 Run ``python tests/benchmarks/bench_campaign.py [--samples N]`` from the repository root.
 Prints measured figures, each next to its peer of the same run; nothing is asserted.
 
-1. Per-sample cost split: relinearisation (perturbed spacecraft -> truncated linear model ->
-   design plant -> loop) against the loop analysis and requirement evaluation.
+1. Per-sample cost of the general path (``analysis = "full"``: casadi relinearisation and
+   the review's ``analyse_loop``) against the fast path (``"fast"``, the default), with every
+   requirement of the design and margin-only (rigid-gm, rigid-pm, modulus).
 2. Samples per second of the first ``N`` samples of ``designs/campaigns/seed_pd_notch.toml``
-   (every loop requirement, the flexible-mode assessment included) in-process and on a
-   2-worker ``LocalCluster`` (cluster start-up and the workers' one-off design included,
-   and reported apart), with the speed-up and the samples per core-second.
+   on the fast path, margin-only and with every requirement, in-process and on a 2-worker
+   ``LocalCluster`` (the wall time holds the cluster start-up and each worker's one-off
+   design: reported apart), with the speed-up and the samples per core-second.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import os
 import statistics
+import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "designs" / "campaigns" / "seed_pd_notch.toml"
+MARGINS = ("rigid-gm", "rigid-pm", "modulus")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--samples", type=int, default=16)
-    n = ap.parse_args().samples
+def _margin_only(folder: Path) -> Path:
+    reqs = ", ".join(f'"{r}"' for r in MARGINS)
+    text = BUNDLED.read_text().replace("samples = 200", f"samples = 200\nrequirements = [{reqs}]")
+    text = text.replace('design = "../', f'design = "{BUNDLED.parent.parent}/')
+    p = folder / "margins.toml"
+    p.write_text(text)
+    return p
 
+
+def _per_sample(ev, X, names) -> float:  # noqa: ANN001
+    t = []
+    for x in X:
+        v = dict(zip(names, map(float, x), strict=True))
+        t0 = time.perf_counter()
+        ev.evaluate(v)
+        t.append(time.perf_counter() - t0)
+    return statistics.median(t)
+
+
+def _rates(path: Path, n: int, label: str) -> None:
     from acs.campaign.engine import Task, run_samples
     from acs.cli.campaign import _evaluator_only, load_evaluator
 
-    t0 = time.perf_counter()
-    c, ev = load_evaluator(str(BUNDLED))
-    print(f"setup (read files, design the controller): {time.perf_counter() - t0:.2f} s")
+    c, _ = load_evaluator(str(path))
     X = c.values(range(n))
-    names = c.names
-
-    relin, total = [], []
-    for x in X[:4]:
-        v = dict(zip(names, map(float, x), strict=True))
-        t = time.perf_counter()
-        ev.loop(v)
-        t1 = time.perf_counter()
-        ev.evaluate(v)
-        t2 = time.perf_counter()
-        relin.append(t1 - t)
-        total.append(t2 - t1)
-    r, a = statistics.median(relin), statistics.median(total)
-    print(
-        f"per sample: relinearisation {r:.3f} s, full evaluation (relinearisation + analysis +"
-        f" requirements) {a:.3f} s; relinearisation share {r / a:.1%}"
-    )
-
-    task = Task(make=functools.partial(_evaluator_only, str(BUNDLED)), names=names)
+    task = Task(make=functools.partial(_evaluator_only, str(path)), names=c.names)
     samples = [(k, tuple(X[k])) for k in range(n)]
     rows: list = []
     t = time.perf_counter()
@@ -64,22 +64,49 @@ def main() -> None:
     run_samples(task, samples, on_row=rows2.append, workers=2)
     t_2 = time.perf_counter() - t
     eval_2 = sum(r["wall_s"] for r in rows2)
-    print(f"in-process: {n} samples in {t_in:.1f} s = {n / t_in:.3f} samples/s")
+    print(f"[{label}] in-process: {n} samples in {t_in:.1f} s = {n / t_in:.3f} samples/s")
     print(
-        f"2 workers:  {n} samples in {t_2:.1f} s = {n / t_2:.3f} samples/s (worker evaluation "
-        f"time summed over both workers {eval_2:.1f} s; wall time also holds cluster start-up and"
-        " each worker's design)"
+        f"[{label}] 2 workers:  {n} samples in {t_2:.1f} s = {n / t_2:.3f} samples/s (evaluation "
+        f"time summed over both workers {eval_2:.1f} s = {n / eval_2:.3f} samples per "
+        "worker-second; the wall time also holds cluster start-up and each worker's design)"
     )
-    print(f"speed-up 2 workers / in-process: {t_in / t_2:.2f}x")
-    print(f"samples per core-second (in-process): {n / t_in:.3f}")
-    same = [
-        {k: v for k, v in x.items() if k != "wall_s"}
-        for x in sorted(rows, key=lambda r: r["sample"])
-    ] == [
-        {k: v for k, v in x.items() if k != "wall_s"}
-        for x in sorted(rows2, key=lambda r: r["sample"])
-    ]
-    print(f"rows identical in-process and on 2 workers: {same}")
+    print(f"[{label}] speed-up 2 workers / in-process: {t_in / t_2:.2f}x")
+    print(f"[{label}] samples per core-second (in-process): {n / t_in:.3f}")
+
+    def strip(rs: list) -> list:
+        rs = sorted(rs, key=lambda r: r["sample"])
+        return [{k: v for k, v in x.items() if k != "wall_s"} for x in rs]
+
+    print(f"[{label}] rows identical in-process and on 2 workers: {strip(rows) == strip(rows2)}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--samples", type=int, default=40)
+    ap.add_argument("--skip-full", action="store_true", help="no per-sample full-path figure")
+    n = ap.parse_args().samples
+    from acs.cli.campaign import load_evaluator
+
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    t0 = time.perf_counter()
+    c, ev = load_evaluator(str(BUNDLED))
+    print(f"setup (read files, design the controller): {time.perf_counter() - t0:.2f} s")
+    X = c.values(range(4))
+    mo = tuple(r for r in ev.requirements if r.id in MARGINS)
+    fast_all = _per_sample(ev, X, c.names)
+    fast_mo = _per_sample(replace(ev, requirements=mo), X, c.names)
+    print(f"per sample, fast path: every requirement {fast_all:.3f} s, margin-only {fast_mo:.3f} s")
+    if not ap.parse_args().skip_full:
+        full_all = _per_sample(replace(ev, analysis="full"), X, c.names)
+        full_mo = _per_sample(replace(ev, analysis="full", requirements=mo), X, c.names)
+        print(
+            f"per sample, full path: every requirement {full_all:.3f} s, margin-only "
+            f"{full_mo:.3f} s; fast/full speed-up {full_all / fast_all:.2f}x (every "
+            f"requirement), {full_mo / fast_mo:.2f}x (margin-only)"
+        )
+    with tempfile.TemporaryDirectory() as tmp:
+        _rates(_margin_only(Path(tmp)), n, "margin-only")
+    _rates(BUNDLED, max(n // 4, 8), "every requirement")
 
 
 if __name__ == "__main__":
