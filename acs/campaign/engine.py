@@ -83,6 +83,128 @@ def _where(exc: BaseException) -> str:
     return f" ({module}:{tb.tb_lineno})"
 
 
+#: Imported by every local worker as it starts (while the calling process designs the
+#: controller), so that receiving the evaluator does not import the numerical stack then.
+PRELOAD = ("acs.campaign.evaluate",)
+
+
+class Engine:
+    """Where samples run: in-process (``workers`` and ``scheduler`` None), on a local
+    cluster of ``workers`` processes, or on the running cluster at ``scheduler``.
+
+    :meth:`start` starts the local cluster (or connects) in a background thread, so that
+    the workers spawn and import while the caller reads the files and designs; every
+    :meth:`run` then shares that cluster, and the evaluator is sent to the workers once
+    (module docstring). Use as a context manager (:meth:`close` shuts a local cluster).
+    """
+
+    def __init__(self, *, workers: int | None = None, scheduler: str | None = None) -> None:
+        self.workers, self.scheduler = workers, scheduler
+        self._pool: Any = None
+        self._client: Any = None
+        self._cluster: Any = None
+        self._shared: dict[int, Any] = {}
+
+    @property
+    def local(self) -> bool:
+        return self.workers is None and self.scheduler is None
+
+    def start(self) -> Engine:
+        if not self.local and self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1)
+            self._pool_future = self._pool.submit(self._connect)
+        return self
+
+    def _connect(self) -> Any:
+        from distributed import Client, LocalCluster
+
+        if self.scheduler is not None:
+            try:
+                return None, Client(self.scheduler, timeout=30)
+            except (OSError, ValueError, TypeError) as exc:
+                raise AcsInputError(
+                    f"--scheduler {self.scheduler!r}: cannot connect ({exc})"
+                ) from None
+        import dask.config
+
+        cfg = {
+            "distributed.nanny.pre-spawn-environ": _worker_environ(),
+            "distributed.worker.preload": list(PRELOAD),
+        }
+        with dask.config.set(cfg):
+            cluster = LocalCluster(
+                n_workers=int(self.workers or 1),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+        return cluster, Client(cluster)
+
+    def client(self) -> Any:
+        """The Dask client (waits for :meth:`start`)."""
+        if self._client is None:
+            self.start()
+            self._cluster, self._client = self._pool_future.result()
+        return self._client
+
+    def run(
+        self,
+        task: Task,
+        samples: Iterable[tuple[int, tuple[float, ...]]],
+        *,
+        on_row: Callable[[Row], None],
+    ) -> None:
+        """Evaluate ``samples`` (``(index, parameter values)``) with ``task``, calling
+        ``on_row`` in the calling process as each completes."""
+        todo = list(samples)
+        if self.local:
+            for k, v in todo:
+                on_row(task(k, v))
+            return
+        from distributed import as_completed
+
+        client = self.client()
+        ev = task.make()
+        if id(ev) not in self._shared:
+            # built here, sent once to every worker (not rebuilt per worker: the design is
+            # seconds of work, and every worker then evaluates the same object)
+            self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
+        shared = self._shared[id(ev)][1]
+        futures = [
+            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}-{id(todo)}",
+                          pure=False)
+            for k, v in todo
+        ]  # fmt: skip
+        for fut in as_completed(futures):
+            on_row(fut.result())
+            fut.release()
+
+    def close(self) -> None:
+        if self._pool is None:
+            return
+        try:
+            if self._client is None:
+                self._cluster, self._client = self._pool_future.result()
+        except Exception:  # noqa: BLE001 - a failed start has nothing to close
+            self._cluster = self._client = None
+        self._pool.shutdown()
+        self._pool = None
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+        self._shared.clear()
+
+    def __enter__(self) -> Engine:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 def run_samples(
     task: Task,
     samples: Iterable[tuple[int, tuple[float, ...]]],
@@ -91,47 +213,9 @@ def run_samples(
     workers: int | None = None,
     scheduler: str | None = None,
 ) -> None:
-    """Evaluate ``samples`` (``(index, parameter values)``) with ``task``, calling
-    ``on_row`` in the calling process as each completes (module docstring)."""
-    todo = list(samples)
-    if workers is None and scheduler is None:
-        for k, v in todo:
-            on_row(task(k, v))
-        return
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler is None:
-        import dask.config
-
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": _worker_environ()}):
-            cluster = LocalCluster(
-                n_workers=int(workers or 1),
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-            )
-        client = Client(cluster)
-    else:
-        try:
-            client = Client(scheduler, timeout=30)
-        except (OSError, ValueError, TypeError) as exc:
-            raise AcsInputError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
-    try:
-        # the evaluator built here, sent once to every worker (not rebuilt per worker: the
-        # design is seconds of work, and every worker then evaluates with the same object)
-        shared = client.scatter(task.make(), broadcast=True, hash=False)
-        futures = [
-            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}", pure=False)
-            for k, v in todo
-        ]
-        for fut in as_completed(futures):
-            on_row(fut.result())
-            fut.release()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    """:meth:`Engine.run` on an engine of its own (closed at the end)."""
+    with Engine(workers=workers, scheduler=scheduler) as engine:
+        engine.run(task, samples, on_row=on_row)
 
 
 #: BLAS/OpenMP thread settings; OpenBLAS reads them when it loads.
@@ -173,4 +257,4 @@ class Progress:
         self.write(f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s")
 
 
-__all__ = ["Progress", "Row", "Task", "run_samples"]
+__all__ = ["Engine", "Progress", "Row", "Task", "run_samples"]

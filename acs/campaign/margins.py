@@ -35,9 +35,9 @@ import scipy.linalg as sla
 
 from acs.analysis import AnalysisSettings, FeedbackLoop, LoopAnalysis, LoopPoint, analyse_loop
 from acs.analysis.analyse import LoopPointAnalysis, _limit, loop_grid
-from acs.analysis.grid import GridSpec, to_continuous
 from acs.analysis.disk import DiskMargin, siso_disk_margin
 from acs.analysis.flexible import flexible_modes
+from acs.analysis.grid import GridSpec, to_continuous
 from acs.analysis.loop import Stability, loop_at_a_time
 from acs.analysis.margins import ClassicalMargins, classical_margins
 from acs.design.spec import Quantity, Requirement
@@ -190,13 +190,19 @@ def _point(
         label = f"{at.value}/{name}"
         cm = (
             classical_margins(
-                f, omega, name=label, dt=loop.dt, l_inf=_limit(loop, at, j),
+                f,
+                omega,
+                name=label,
+                dt=loop.dt,
+                l_inf=_limit(loop, at, j),
                 floor_db=settings.phase_crossing_floor_db,
             )  # fmt: skip
             if classical
             else None
         )
-        dm = siso_disk_margin(f, omega, skew=settings.skew, name=label, channel=name) if disk else None
+        dm = None
+        if disk:
+            dm = siso_disk_margin(f, omega, skew=settings.skew, name=label, channel=name)
         chans.append(ChannelMargins(channel=name, classical=cm, disk=dm))
     return PointMargins(at=at, channels=tuple(chans))
 

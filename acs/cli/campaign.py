@@ -134,13 +134,26 @@ def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
 
 
 def run(args: argparse.Namespace) -> int:
-    from acs.campaign.engine import Progress, Task, run_samples
+    from acs.campaign.engine import Engine
+
+    if args.workers is not None and args.workers < 1:
+        from acs.errors import AcsInputError
+
+        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
+    one = args.sample is not None or args.worst is not None
+    # the cluster starts (workers spawn and import) while this process designs
+    with Engine(
+        workers=None if one else args.workers, scheduler=None if one else args.scheduler
+    ) as engine:
+        return _run(args, engine)
+
+
+def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
+    from acs.campaign.engine import Progress, Task
     from acs.campaign.summary import campaign_summary
     from acs.errors import AcsInputError
     from acs.io.campaign_results import ResultStore, write_json, write_table
 
-    if args.workers is not None and args.workers < 1:
-        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
     if args.samples is not None and args.samples < 1:
         raise AcsInputError(f"--samples must be >= 1, got {args.samples}")
     path = str(args.campaign.resolve())
@@ -167,13 +180,7 @@ def run(args: argparse.Namespace) -> int:
         bar(row)
 
     try:
-        run_samples(
-            task,
-            [(k, tuple(values[k])) for k in todo],
-            on_row=on_row,
-            workers=args.workers,
-            scheduler=args.scheduler,
-        )
+        engine.run(task, [(k, tuple(values[k])) for k in todo], on_row=on_row)
     finally:
         store.close()
         if not quiet:
@@ -185,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
     write_json(out / "summary.json", summary)
     _print_summary(summary)
     if c.worst_case is not None and not args.no_worst_case:
-        _worst_cases(c, ev, rows, out, task, workers=args.workers, scheduler=args.scheduler)
+        _worst_cases(c, ev, rows, out, task, engine)
     print(f"results: {out}")
     return 1 if summary["passed"] is False else 0
 
@@ -209,14 +216,13 @@ def _print_summary(s: dict) -> None:
     )
 
 
-def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  # noqa: ANN001
+def _worst_cases(c, ev, rows, out: Path, task, engine) -> None:  # noqa: ANN001
     """The ``[worst_case]`` search of each named requirement (:mod:`acs.campaign.worst`):
     the corners through the engine (in parallel on a cluster), the local searches here."""
     import math
 
     import numpy as np
 
-    from acs.campaign.engine import run_samples
     from acs.campaign.statistics import spearman
     from acs.campaign.worst import box_corners, sensitivity_corner, worst_case
     from acs.io.campaign_results import write_json
@@ -228,12 +234,10 @@ def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  
     corner_rows: dict[int, dict] = {}
     corners = box_corners(bounds) if wc.corners else []
     if corners:
-        run_samples(
+        engine.run(
             task,
             [(k, tuple(x)) for k, x in enumerate(corners)],
             on_row=lambda r: corner_rows.__setitem__(r["sample"], r),
-            workers=workers,
-            scheduler=scheduler,
         )
 
     def signed(v: float | None, sign: float) -> float:

@@ -1,6 +1,7 @@
 """Acceptance (slow): the bundled campaign's result table is bit-identical in-process after
 being killed half-way and resumed, and on a 2-worker LocalCluster that loses a worker
-mid-run; the worst-case search on the seed design is no better than the campaign's samples.
+mid-run (margin requirements, fast path); the worst-case search on the seed design is no
+better than 1000 Monte Carlo samples it does not see.
 
 Both runs together are the three of the issue: were either perturbation (the kill and
 resume, the worker loss and the distribution) to change a row, the two tables could not
@@ -23,9 +24,9 @@ ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "designs" / "campaigns" / "seed_pd_notch.toml"
 
 
-def _cmd(out: Path, *extra: str) -> list[str]:
+def _cmd(campaign: Path, out: Path, *extra: str) -> list[str]:
     return [
-        sys.executable, "-m", "acs.cli.main", "campaign", str(BUNDLED), "--out", str(out),
+        sys.executable, "-m", "acs.cli.main", "campaign", str(campaign), "--out", str(out),
         "--no-worst-case", "--no-progress", *extra,
     ]  # fmt: skip
 
@@ -64,18 +65,21 @@ def _csv_without_time(out: Path) -> list[str]:
 @pytest.mark.slow
 def test_bundled_campaign_is_bit_identical_killed_resumed_and_distributed(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    # the bundled campaign's 200 samples, margin requirements only (the CI-sized version;
+    # the flexible assessment is the same code path on every sample, 3x the cost)
+    camp = _derived(tmp_path, "margins.toml", requirements='["rigid-gm", "rigid-pm", "modulus"]')
     a, b = tmp_path / "in_process", tmp_path / "two_workers"
     # 1. in-process, killed (SIGKILL, no clean-up) half-way, then resumed
-    p = subprocess.Popen(_cmd(a), cwd=ROOT, env=env, start_new_session=True)
+    p = subprocess.Popen(_cmd(camp, a), cwd=ROOT, env=env, start_new_session=True)
     _wait_rows(p, a, 100)
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
     done = _lines(a)
     assert 100 <= done < 200
-    r = subprocess.run(_cmd(a, "--resume"), cwd=ROOT, env=env, capture_output=True, text=True)
+    r = subprocess.run(_cmd(camp, a, "--resume"), cwd=ROOT, env=env, capture_output=True, text=True)
     assert r.returncode in (0, 1), r.stderr
     # 2. a 2-worker LocalCluster; one worker process killed mid-run (Dask reschedules)
-    p = subprocess.Popen(_cmd(b, "--workers", "2"), cwd=ROOT, env=env, start_new_session=True)
+    p = subprocess.Popen(_cmd(camp, b, "--workers", "2"), cwd=ROOT, env=env, start_new_session=True)
     _wait_rows(p, b, 40)
     workers = _workers_of(p.pid)
     assert len(workers) == 2, workers
@@ -88,32 +92,76 @@ def test_bundled_campaign_is_bit_identical_killed_resumed_and_distributed(tmp_pa
     assert all(r["status"] == "ok" for r in ta)
 
 
-@pytest.mark.slow
-def test_worst_case_on_the_seed_design_is_no_better_than_monte_carlo(tmp_path):
-    """The issue asks for <= the minimum over 1000 Monte Carlo samples; this slow test uses
-    24 (each sample is a full loop analysis, seconds on this machine). Besides the bound
-    (which the search keeps by construction, starting from the worst samples), the worst
-    point must re-evaluate on its own to the reported value, bit for bit."""
-    from acs.cli.campaign import load_evaluator
-    from acs.cli.main import main
-
-    text = BUNDLED.read_text()
-    text = text.replace('sampler = "latin_hypercube"', 'sampler = "monte_carlo"')
-    text = text.replace("samples = 200", "samples = 24")
-    text = text.replace('requirements = ["rigid-gm", "rigid-pm"]', 'requirements = ["rigid-gm"]')
-    text = text.replace("starts = 3 ", "starts = 2 ").replace("corners = true", "corners = false")
-    text = text.replace("max_evaluations = 40", "max_evaluations = 20")
-    text = text.replace(
+def _derived(tmp_path: Path, name: str, **edits: str) -> Path:
+    """The bundled campaign with top-level keys replaced (``key=value`` TOML text) and the
+    design path made absolute, written to ``tmp_path/name``."""
+    lines = BUNDLED.read_text().splitlines()
+    first_table = next(i for i, x in enumerate(lines) if x.startswith("["))
+    out, done = [], set()
+    for i, line in enumerate(lines):
+        key = line.split("=", 1)[0].strip()
+        if i < first_table and key in edits and not line.startswith((" ", "#")):
+            out.append(f"{key} = {edits[key]}")
+            done.add(key)
+        else:
+            out.append(line)
+    head = [f"{k} = {v}" for k, v in edits.items() if k not in done]
+    text = "\n".join(out).replace(
         'design = "../seed_pd_notch.toml"', f'design = "{BUNDLED.parent.parent}/seed_pd_notch.toml"'
     )
-    camp = tmp_path / "wc.toml"
-    camp.write_text(text)
-    out = tmp_path / "out"
-    assert main(["campaign", str(camp), "--out", str(out), "--no-progress"]) in (0, 1)
-    rows = [json.loads(x) for x in (out / "samples.jsonl").read_text().splitlines()]
-    mc_min = min(r["values"]["rigid-gm"] for r in rows)
-    (w,) = json.loads((out / "worst_case.json").read_text())["worst"]
+    text = text.replace("schema_version = 1", "\n".join(["schema_version = 1", *head]), 1)
+    p = tmp_path / name
+    p.write_text(text + "\n")
+    return p
+
+
+@pytest.mark.slow
+def test_worst_case_on_the_seed_design_is_no_better_than_1000_monte_carlo_samples(tmp_path):
+    """The issue's acceptance: on the seed design the worst rigid-body gain margin found by
+    the worst-case search is <= the minimum over 1000 Monte Carlo samples. The search does
+    not see those samples: it runs from a separate 8-sample campaign (another seed) — the
+    128 corners of the box, the 2 worst of its samples and the corner their rank
+    correlations point at, then Powell — so a search no better than random sampling fails.
+    Margin-only (rigid-gm), on the fast path; the worst point must re-evaluate on its own
+    to the reported value, bit for bit."""
+    from acs.cli.campaign import load_evaluator
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    t0 = time.perf_counter()
+    mc = _derived(
+        tmp_path, "mc.toml", sampler='"monte_carlo"', samples="1000", seed="1",
+        requirements='["rigid-gm"]',
+    )  # fmt: skip
+    out_mc = tmp_path / "mc"
+    cmd = [sys.executable, "-m", "acs.cli.main", "campaign", str(mc), "--out", str(out_mc),
+           "--no-worst-case", "--no-progress", "--workers", "2"]  # fmt: skip
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    assert r.returncode in (0, 1), r.stderr
+    rows = [json.loads(x) for x in (out_mc / "samples.jsonl").read_text().splitlines()]
+    assert len(rows) == 1000 and all(x["status"] == "ok" for x in rows)
+    mc_min = min(x["values"]["rigid-gm"] for x in rows)
+    t1 = time.perf_counter()
+    search = _derived(
+        tmp_path, "search.toml", sampler='"monte_carlo"', samples="8", seed="2",
+        requirements='["rigid-gm"]',
+    )  # fmt: skip
+    text = search.read_text().replace(
+        'requirements = ["rigid-gm", "rigid-pm"]', 'requirements = ["rigid-gm"]'
+    )
+    text = text.replace("starts = 3 ", "starts = 2 ")
+    search.write_text(text)
+    out_s = tmp_path / "search"
+    cmd = [sys.executable, "-m", "acs.cli.main", "campaign", str(search), "--out", str(out_s),
+           "--no-progress", "--workers", "2"]  # fmt: skip
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
+    assert r.returncode in (0, 1), r.stderr
+    (w,) = json.loads((out_s / "worst_case.json").read_text())["worst"]
+    t2 = time.perf_counter()
+    print(
+        f"worst rigid-gm {w['value']!r} dB ({w['origin']}, {w['evaluations']} evaluations, "
+        f"{t2 - t1:.0f} s) vs the minimum of 1000 Monte Carlo samples {mc_min!r} dB "
+        f"({t1 - t0:.0f} s)"
+    )
     assert w["value"] <= mc_min
-    _, ev = load_evaluator(str(camp.resolve()))
+    _, ev = load_evaluator(str(search.resolve()))
     assert ev.evaluate(w["parameters"])["rigid-gm"] == w["value"]
-    print(f"worst rigid-gm {w['value']} dB ({w['origin']}) vs Monte Carlo min {mc_min} dB")
