@@ -8,8 +8,9 @@ Prints measured figures, each next to its peer of the same run; nothing is asser
    requirement of the design and margin-only (rigid-gm, rigid-pm, modulus).
 2. Samples per second of the first ``N`` samples of ``designs/campaigns/seed_pd_notch.toml``
    on the fast path, margin-only and with every requirement, in-process and on a 2-worker
-   ``LocalCluster`` (the wall time holds the cluster start-up and each worker's one-off
-   design: reported apart), with the speed-up and the samples per core-second.
+   ``LocalCluster`` (its start-up, with the evaluator sent to the workers, timed apart),
+   with the speed-up and the samples per core-second. The figures depend on the load of
+   the machine (printed first): run it on an idle one.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ def _per_sample(ev, X, names) -> float:  # noqa: ANN001
 
 
 def _rates(path: Path, n: int, label: str) -> None:
-    from acs.campaign.engine import Task, run_samples
+    from acs.campaign.engine import Engine, Task, run_samples
     from acs.cli.campaign import _evaluator_only, load_evaluator
 
     c, _ = load_evaluator(str(path))
@@ -61,14 +62,18 @@ def _rates(path: Path, n: int, label: str) -> None:
     t_in = time.perf_counter() - t
     rows2: list = []
     t = time.perf_counter()
-    run_samples(task, samples, on_row=rows2.append, workers=2)
-    t_2 = time.perf_counter() - t
+    with Engine(workers=2) as engine:
+        engine.run(task, samples[:2], on_row=lambda r: None)  # start-up, evaluator sent
+        t_up = time.perf_counter() - t
+        t = time.perf_counter()
+        engine.run(task, samples, on_row=rows2.append)
+        t_2 = time.perf_counter() - t
     eval_2 = sum(r["wall_s"] for r in rows2)
     print(f"[{label}] in-process: {n} samples in {t_in:.1f} s = {n / t_in:.3f} samples/s")
     print(
-        f"[{label}] 2 workers:  {n} samples in {t_2:.1f} s = {n / t_2:.3f} samples/s (evaluation "
-        f"time summed over both workers {eval_2:.1f} s = {n / eval_2:.3f} samples per "
-        "worker-second; the wall time also holds cluster start-up and each worker's design)"
+        f"[{label}] 2 workers:  {n} samples in {t_2:.1f} s = {n / t_2:.3f} samples/s after a "
+        f"start-up of {t_up:.1f} s (cluster, evaluator sent, 2 samples); evaluation time "
+        f"summed over both workers {eval_2:.1f} s = {n / eval_2:.3f} samples per worker-second"
     )
     print(f"[{label}] speed-up 2 workers / in-process: {t_in / t_2:.2f}x")
     print(f"[{label}] samples per core-second (in-process): {n / t_in:.3f}")
