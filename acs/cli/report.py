@@ -100,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from acs.cli.reviewing import compare_baseline, load_spec, review_spec
     from acs.io.review_file import baseline_path
     from acs.report import write_report
+    from acs.report.campaign_section import design_campaign_section
     from acs.report.tables import REQ_HEAD, disk_summary, disk_summary_line, requirement_rows
 
     # Bad input first, before minutes of computation: every design must load.
@@ -127,6 +128,7 @@ def run(args: argparse.Namespace) -> int:
             inputs=inputs,
             comparison=comparison,
             baseline=str(bpath) if comparison is not None else None,
+            campaign=design_campaign_section(spec.campaign) if spec.campaign else None,
         )
         elapsed = time.perf_counter() - t0
         ok = review.passed and (comparison is None or comparison.passed)

@@ -280,6 +280,7 @@ class DesignSpec:
     requirements: tuple[Requirement, ...] = ()
     scenarios: tuple[Path, ...] = ()
     check: CheckSpec = field(default_factory=CheckSpec)
+    campaign: Path | None = None  #: robustness campaign file included by ``acs report``
     source: Path | None = None
     _cache: dict[int, object] = field(default_factory=dict, compare=False, repr=False)
 

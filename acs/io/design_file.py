@@ -80,6 +80,7 @@ _TOP = (
     "requirement",
     "verification",
     "check",
+    "campaign",
 )
 _PLANT = (
     "reference",
@@ -196,6 +197,7 @@ def parse_design(
             requirements=reqs,
             scenarios=scenarios,
             check=check,
+            campaign=_campaign(top, base_dir),
             source=source,
         )
     except DesignError as exc:
@@ -209,6 +211,17 @@ def parse_design(
             else (f"{where}: {exc.where}" if exc.where else where)
         )
         raise DesignError(exc.detail, where=loc) from None
+
+
+def _campaign(top: DesignTable, base_dir: Path) -> Path | None:
+    """``campaign = "campaigns/x.toml"``: the robustness campaign ``acs report`` includes
+    (docs/campaigns.md), relative to the design file."""
+    if not top.has("campaign"):
+        return None
+    p = (Path(base_dir) / top.string("campaign")).resolve()
+    if not p.is_file():
+        raise top.error(f"campaign: file not found: {top.string('campaign')!r} (resolved to {p})")
+    return p
 
 
 def _schema(top: DesignTable) -> None:

@@ -11,6 +11,7 @@ from pathlib import Path
 from acs.design.summary import design_summary, text_lines
 from acs.io.atomic import ResultSet
 from acs.io.review_file import write_json
+from acs.report.campaign_section import CampaignSection
 from acs.report.figures import review_figures
 from acs.report.html import render_html
 from acs.report.pdf import write_pdf
@@ -38,13 +39,14 @@ def write_report(
     inputs: dict[str, str],
     comparison: Comparison | None = None,
     baseline: str | None = None,
+    campaign: CampaignSection | None = None,
 ) -> ReportFiles:
     """Write the report of ``review`` into ``out_dir`` (created; files of a previous report
     of the same name are replaced). The page, the PDF, the JSON and the figures appear
     together or not at all (:class:`acs.io.atomic.ResultSet`): an interrupted or failed
     report leaves the previous one whole."""
     out_dir = Path(out_dir)
-    figs = review_figures(review)
+    figs = review_figures(review) + (campaign.figures if campaign else [])
     with ResultSet() as rs:
         paths = []
         for f in figs:
@@ -62,11 +64,15 @@ def write_report(
             baseline=baseline,
             generated=generated,
         )
+        if campaign is not None:  # its section last (its figures are among the figures)
+            page = page.replace("</body>", campaign.html + "</body>", 1)
         html_path = out_dir / "index.html"
         rs.path(html_path).write_text(page, encoding="utf-8")
         pdf_path = out_dir / "report.pdf"
         write_pdf(rs.path(pdf_path), review, figs)
         doc = review_document(review, version=version, inputs=inputs, comparison=comparison)
+        if campaign is not None:
+            doc["campaign"] = campaign.document
         json_path = out_dir / "margins.json"
         write_json(rs.path(json_path), doc)
     return ReportFiles(html=html_path, pdf=pdf_path, json=json_path, figures=tuple(paths))
