@@ -44,6 +44,8 @@ class Task:
 
     make: Callable[[], Evaluates]
     names: tuple[str, ...]
+    #: call ``evaluate(values, sample=k)`` (an evaluator whose flights draw per-sample noise)
+    pass_sample: bool = False
 
     def __call__(
         self, k: int, row_values: tuple[float, ...], evaluator: Evaluates | None = None
@@ -55,7 +57,9 @@ class Task:
         try:
             ev = self.make() if evaluator is None else evaluator
             t0 = time.perf_counter()
-            values = dict(ev.evaluate(params))
+            values = dict(
+                ev.evaluate(params, sample=k) if self.pass_sample else ev.evaluate(params)  # type: ignore[call-arg]
+            )
             status, error = "ok", ""
         except Exception as exc:  # noqa: BLE001 - a raising sample is data, not a crash
             values, status = {}, "error"

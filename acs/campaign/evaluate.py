@@ -33,6 +33,7 @@ from acs.analysis import (
     ModeUncertainty,
     analyse_loop,
 )
+from acs.campaign.flights import Flights
 from acs.campaign.margins import campaign_analysis
 from acs.campaign.perturb import (
     actuator_matrix,
@@ -71,15 +72,22 @@ class Evaluator:
     #: analysis the requirements read (:mod:`acs.campaign.margins`); ``"full"``: the
     #: general :func:`linear_model` and :func:`analyse_loop` of ``acs check``.
     analysis: str = "fast"
+    #: the scenario requirements flown per sample (:mod:`acs.campaign.flights`; None: none)
+    flights: Flights | None = None
 
     def __post_init__(self) -> None:
         if self.analysis not in ("fast", "full"):
             raise AcsInputError(f"analysis must be 'fast' or 'full', got {self.analysis!r}")
 
     @property
+    def all_requirements(self) -> tuple[Requirement, ...]:
+        """The loop requirements, then the flown ones."""
+        return self.requirements + (self.flights.requirements if self.flights else ())
+
+    @property
     def quantities(self) -> tuple[str, ...]:
         """Column names of :meth:`evaluate`'s values."""
-        return tuple(r.id for r in self.requirements)
+        return tuple(r.id for r in self.all_requirements)
 
     def loop(self, values: Mapping[str, float]) -> FeedbackLoop:
         """The design's loop on the plant of the sample ``values`` (module docstring)."""
@@ -116,8 +124,21 @@ class Evaluator:
             name=spec.name,
         )
 
-    def results(self, values: Mapping[str, float]) -> tuple[LoopAnalysis, list[RequirementResult]]:
-        """The loop analysis of the sample ``values`` and every requirement evaluated on it."""
+    def results(
+        self, values: Mapping[str, float], sample: int = 0
+    ) -> tuple[LoopAnalysis | None, list[RequirementResult]]:
+        """The loop analysis of the sample ``values`` (None without loop requirements) and
+        every requirement evaluated on it, then on the flights of ``sample`` (its noise)."""
+        a, out = None, []
+        if self.requirements:
+            a, out = self._loop_results(values)
+        if self.flights is not None:
+            out += self.flights.fly(values, sample)
+        return a, out
+
+    def _loop_results(
+        self, values: Mapping[str, float]
+    ) -> tuple[LoopAnalysis, list[RequirementResult]]:
         loop = self.loop(values)
         flex = any(r.quantity is Quantity.FLEXIBLE_ATTENUATION_DB for r in self.requirements)
         if self.analysis == "fast":
@@ -135,11 +156,16 @@ class Evaluator:
             out.append(evaluate_loop_requirement(r, a, flexible))
         return a, out
 
-    def evaluate(self, values: Mapping[str, float]) -> dict[str, float | bool | None]:
+    def evaluate(
+        self, values: Mapping[str, float], sample: int = 0
+    ) -> dict[str, float | bool | None]:
         """``{requirement id: value, requirement id + ".passed": verdict, "stable": ...}``
-        of the sample ``values`` (``None``: no value, e.g. an unstable loop)."""
-        a, results = self.results(values)
-        out: dict[str, float | bool | None] = {"stable": bool(a.stability.stable)}
+        of the sample ``values`` (``None``: no value, e.g. an unstable loop); ``sample``:
+        its index (the noise stream of its flights)."""
+        a, results = self.results(values, sample)
+        out: dict[str, float | bool | None] = {}
+        if a is not None:
+            out["stable"] = bool(a.stability.stable)
         for res in results:
             v = res.value
             out[res.id] = None if v is None or not np.isfinite(v) else float(v)

@@ -67,6 +67,8 @@ class CampaignSpec:
     analysis : ``"fast"`` (only what the requirements read, relinearised without casadi:
         :mod:`acs.campaign.margins`, :mod:`acs.campaign.relin`) or ``"full"`` (the general
         linearisation and loop analysis of ``acs check``).
+    flights : also fly the design's scenarios of its scenario requirements per sample on
+        the nonlinear model (:mod:`acs.campaign.flights`).
     statistics : :class:`Statistics`.
     worst_case : :class:`WorstCaseSettings` or None.
     """
@@ -80,6 +82,7 @@ class CampaignSpec:
     seed: int = 0
     requirements: tuple[str, ...] = ()
     analysis: str = "fast"
+    flights: bool = False
     statistics: Statistics = field(default_factory=Statistics)
     worst_case: WorstCaseSettings | None = None
     description: str = ""

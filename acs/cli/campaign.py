@@ -45,8 +45,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 @functools.lru_cache(maxsize=4)
 def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN201
-    """``(campaign, evaluator)`` of a campaign file, cached per process (the workers build
-    it once each: read the files, design the controller)."""
+    """``(campaign, evaluator)`` of a campaign file, cached per process (read the files,
+    design the controller; the engine sends it to the workers)."""
     from dataclasses import replace
 
     from acs.campaign.evaluate import Evaluator, loop_requirements
@@ -61,11 +61,28 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     spec = load_design(c.design_path)
     sc = load_model(spec.model_path)
     check_against_design(c, spec, sc)
+    designed = design(spec, sc)
+    flights = None
+    if c.flights:
+        from acs.campaign.flights import Flights
+        from acs.io.scenario_file import load_scenario
+
+        flown = tuple(
+            r
+            for r in spec.requirements
+            if r.quantity.context == "scenario" and (not c.requirements or r.id in c.requirements)
+        )
+        scenarios = tuple(load_scenario(p, orbit=sc.orbit) for p in spec.scenario_paths)
+        flights = Flights(
+            sc=sc, spec=spec, design=designed, scenarios=scenarios, requirements=flown,
+            seed=c.seed,
+        )  # fmt: skip
     ev = Evaluator(
         sc=sc,
-        design=design(spec, sc),
+        design=designed,
         requirements=loop_requirements(spec.requirements, c.requirements),
         analysis=c.analysis,
+        flights=flights,
     )
     return c, ev
 
@@ -101,7 +118,7 @@ def _one(c, ev, k: int) -> int:  # noqa: ANN001
     if not 0 <= k < c.count:
         raise AcsInputError(f"--sample must be in [0, {c.count - 1}], got {k}")
     values = dict(zip(c.names, (float(v) for v in c.values(range(k, k + 1))[0]), strict=True))
-    return _show(ev, values, f"{c.name}: sample {k}")
+    return _show(ev, values, f"{c.name}: sample {k}", sample=k)
 
 
 def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
@@ -119,14 +136,15 @@ def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
     return _show(ev, values, f"{c.name}: worst point of {rid} ({found[rid]['origin']})")
 
 
-def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
+def _show(ev, values: dict, title: str, sample: int = 0) -> int:  # noqa: ANN001
     from acs.review.requirements import format_value
 
     print(title)
     for n, v in values.items():
         print(f"  {n} = {v!r}")
-    a, results = ev.results(values)
-    print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
+    a, results = ev.results(values, sample)
+    if a is not None:
+        print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
     for r in results:
         tag = "PASS" if r.passed else "FAIL"
         print(f"  [{tag}] {r.id}: {format_value(r.value)} {r.unit} ({r.worst}) {r.message}")
@@ -165,7 +183,7 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
         return _worst_point(c, ev, out, args.worst)
     store = ResultStore(out, _header(c, ev), resume=args.resume)
     todo = [k for k in range(c.count) if k not in store.rows]
-    task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
+    task = Task(make=functools.partial(_evaluator_only, path), names=c.names, pass_sample=True)
     values = c.values()
     quiet = args.no_progress or not sys.stderr.isatty()
 
@@ -187,7 +205,7 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
             sys.stderr.write("\n")
     rows = [r for r in store.sorted_rows() if r["sample"] < c.count]  # --samples may shrink
     write_table(out, rows, c.names, [q for r in ev.quantities for q in (r, f"{r}.passed")])
-    reqs = [(r.id, r.sense, r.limit) for r in ev.requirements]
+    reqs = [(r.id, r.sense, r.limit) for r in ev.all_requirements]
     summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
     write_json(out / "summary.json", summary)
     _print_summary(summary)

@@ -30,6 +30,7 @@ _TOP = (
     "samples",
     "requirements",
     "analysis",
+    "flights",
     "statistics",
     "worst_case",
     "parameter",
@@ -130,6 +131,13 @@ def _worst_case(top: Table) -> WorstCaseSettings | None:
     )
 
 
+def _flag(t: Table, key: str) -> bool:
+    v = t.data.get(key, False)
+    if not isinstance(v, bool):
+        raise t.error(f"{t.name(key)} must be true or false, got {show(v)}")
+    return v
+
+
 def _strings(t: Table, key: str) -> tuple[str, ...]:
     v = t.data.get(key, [])
     if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
@@ -160,6 +168,7 @@ def parse_campaign(doc: dict, *, path: Path) -> CampaignSpec:
         seed=top.integer("seed", default=0, low=0),
         requirements=_strings(top, "requirements"),
         analysis=top.string("analysis", default="fast", choices=("fast", "full")),
+        flights=_flag(top, "flights"),
         statistics=_statistics(top),
         worst_case=_worst_case(top),
     )
@@ -192,13 +201,23 @@ def check_against_design(c: CampaignSpec, spec: DesignSpec, sc: Spacecraft) -> N
                 f"parameter {p.name!r}: must stay >= 0, its range reaches {lo}", where=where
             )
     loop_ids = [r.id for r in spec.requirements if r.quantity.context == "loop"]
-    for rid in c.requirements + (c.worst_case.requirements if c.worst_case else ()):
-        if rid not in loop_ids:
+    flown = [r.id for r in spec.requirements if r.quantity.context == "scenario"] * c.flights
+    for rid in c.requirements:
+        if rid not in loop_ids + flown:
+            have = "loop" + " or (flights = true) scenario" * c.flights
             raise AcsInputError(
-                f"requirements: {rid!r} is not a loop requirement of {spec.name}; have {loop_ids}",
+                f"requirements: {rid!r} is not a {have} requirement of {spec.name}; have "
+                f"{loop_ids + flown}",
                 where=where,
             )
-    if not loop_ids:
+    for rid in c.worst_case.requirements if c.worst_case else ():
+        if rid not in loop_ids:
+            raise AcsInputError(
+                f"worst_case.requirements: {rid!r} is not a loop requirement of {spec.name}; "
+                f"have {loop_ids}",
+                where=where,
+            )
+    if not loop_ids and not flown:
         raise AcsInputError(f"design {spec.name} has no loop requirement to evaluate", where=where)
 
 
