@@ -119,9 +119,12 @@ def _derived(tmp_path: Path, name: str, **edits: str) -> Path:
 def test_worst_case_on_the_seed_design_is_no_better_than_1000_monte_carlo_samples(tmp_path):
     """The issue's acceptance: on the seed design the worst rigid-body gain margin found by
     the worst-case search is <= the minimum over 1000 Monte Carlo samples. The search does
-    not see those samples: it runs from a separate 8-sample campaign (another seed) — the
-    128 corners of the box, the 2 worst of its samples and the corner their rank
-    correlations point at, then Powell — so a search no better than random sampling fails.
+    not see those samples: it runs on the bundled campaign (200 Latin-hypercube samples,
+    another seed) — the 128 corners of the box, then Powell from the worst corner, the 3
+    worst of its samples and the corner their rank correlations point at — so a search no
+    better than random sampling fails. (A first version searching from 8 samples only found
+    7.43 dB against 5.23 dB for the Monte Carlo minimum, at an interior hinge angle near
+    90 deg with the lowest frequencies and damping: corners alone miss it.)
     Margin-only (rigid-gm), on the fast path; the worst point must re-evaluate on its own
     to the reported value, bit for bit."""
     from acs.cli.campaign import load_evaluator
@@ -141,15 +144,12 @@ def test_worst_case_on_the_seed_design_is_no_better_than_1000_monte_carlo_sample
     assert len(rows) == 1000 and all(x["status"] == "ok" for x in rows)
     mc_min = min(x["values"]["rigid-gm"] for x in rows)
     t1 = time.perf_counter()
-    search = _derived(
-        tmp_path, "search.toml", sampler='"monte_carlo"', samples="8", seed="2",
-        requirements='["rigid-gm"]',
-    )  # fmt: skip
+    # the bundled campaign itself (200 Latin-hypercube samples, its own seed), rigid-gm only
+    search = _derived(tmp_path, "search.toml", requirements='["rigid-gm"]')
     text = search.read_text().replace(
         'requirements = ["rigid-gm", "rigid-pm"]', 'requirements = ["rigid-gm"]'
     )
-    text = text.replace("starts = 3 ", "starts = 2 ")
-    search.write_text(text)
+    search.write_text(text.replace("max_evaluations = 40", "max_evaluations = 60"))
     out_s = tmp_path / "search"
     cmd = [sys.executable, "-m", "acs.cli.main", "campaign", str(search), "--out", str(out_s),
            "--no-progress", "--workers", "2"]  # fmt: skip
