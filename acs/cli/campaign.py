@@ -87,8 +87,17 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     return c, ev
 
 
-def _evaluator_only(campaign_path: str):  # noqa: ANN201
-    return load_evaluator(campaign_path)[1]
+def _evaluator_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    return load_evaluator(campaign_path, samples)[1]
+
+
+@functools.lru_cache(maxsize=4)
+def _loop_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    """The evaluator without its flights (the worst-case search is over loop quantities)."""
+    from dataclasses import replace
+
+    ev = load_evaluator(campaign_path, samples)[1]
+    return ev if ev.flights is None else replace(ev, flights=None)
 
 
 def _header(c, ev) -> dict:  # noqa: ANN001
@@ -183,7 +192,9 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
         return _worst_point(c, ev, out, args.worst)
     store = ResultStore(out, _header(c, ev), resume=args.resume)
     todo = [k for k in range(c.count) if k not in store.rows]
-    task = Task(make=functools.partial(_evaluator_only, path), names=c.names, pass_sample=True)
+    task = Task(
+        make=functools.partial(_evaluator_only, path, args.samples), names=c.names, pass_sample=True
+    )
     values = c.values()
     quiet = args.no_progress or not sys.stderr.isatty()
 
@@ -210,7 +221,8 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
     write_json(out / "summary.json", summary)
     _print_summary(summary)
     if c.worst_case is not None and not args.no_worst_case:
-        _worst_cases(c, ev, rows, out, task, engine)
+        loop_task = Task(make=functools.partial(_loop_only, path, args.samples), names=c.names)
+        _worst_cases(c, loop_task.make(), rows, out, loop_task, engine)
     print(f"results: {out}")
     return 1 if summary["passed"] is False else 0
 
