@@ -33,16 +33,20 @@ from acs.analysis import (
     ModeUncertainty,
     analyse_loop,
 )
+from acs.campaign.flights import Flights
+from acs.campaign.margins import campaign_analysis
 from acs.campaign.perturb import (
     actuator_matrix,
     hinge_angles,
     perturbed_spacecraft,
     sensor_matrices,
 )
+from acs.campaign.relin import fast_linear_model
 from acs.design.controller_design import ControllerDesign
 from acs.design.hardware import hinge_drives
 from acs.design.spec import Quantity, Requirement
 from acs.design.synthesis_model import design_plant
+from acs.errors import AcsInputError
 from acs.model.spec import Spacecraft
 from acs.model.truncated_model import linear_model
 from acs.review.requirements import (
@@ -64,11 +68,26 @@ class Evaluator:
     sc: Spacecraft
     design: ControllerDesign
     requirements: tuple[Requirement, ...]
+    #: ``"fast"``: relinearised without casadi (:mod:`acs.campaign.relin`) and only the
+    #: analysis the requirements read (:mod:`acs.campaign.margins`); ``"full"``: the
+    #: general :func:`linear_model` and :func:`analyse_loop` of ``acs check``.
+    analysis: str = "fast"
+    #: the scenario requirements flown per sample (:mod:`acs.campaign.flights`; None: none)
+    flights: Flights | None = None
+
+    def __post_init__(self) -> None:
+        if self.analysis not in ("fast", "full"):
+            raise AcsInputError(f"analysis must be 'fast' or 'full', got {self.analysis!r}")
+
+    @property
+    def all_requirements(self) -> tuple[Requirement, ...]:
+        """The loop requirements, then the flown ones."""
+        return self.requirements + (self.flights.requirements if self.flights else ())
 
     @property
     def quantities(self) -> tuple[str, ...]:
         """Column names of :meth:`evaluate`'s values."""
-        return tuple(r.id for r in self.requirements)
+        return tuple(r.id for r in self.all_requirements)
 
     def loop(self, values: Mapping[str, float]) -> FeedbackLoop:
         """The design's loop on the plant of the sample ``values`` (module docstring)."""
@@ -76,14 +95,17 @@ class Evaluator:
         moved = perturbed_spacecraft(self.sc, values)
         angles = dict(spec.plant.hinge_angles)
         angles.update(hinge_angles(self.sc, values))
-        lin, _ = linear_model(
-            moved,
+        kw = dict(
             reference=spec.plant.reference,
             hinge_angles=angles,
             truncation=spec.plant.truncation,
             static_correction=spec.plant.static_correction,
             name=spec.name,
         )
+        if self.analysis == "fast":
+            lin = fast_linear_model(moved, **kw)  # type: ignore[arg-type]
+        else:
+            lin, _ = linear_model(moved, **kw)  # type: ignore[arg-type]
         dp = design_plant(lin, hinge_drives=hinge_drives(spec.actuators))
         plant = _hardware(d.continuous_loop_plant(dp), values)
         delay, latency = d.loop_delays()
@@ -102,27 +124,48 @@ class Evaluator:
             name=spec.name,
         )
 
-    def results(self, values: Mapping[str, float]) -> tuple[LoopAnalysis, list[RequirementResult]]:
-        """The loop analysis of the sample ``values`` and every requirement evaluated on it."""
+    def results(
+        self, values: Mapping[str, float], sample: int = 0
+    ) -> tuple[LoopAnalysis | None, list[RequirementResult]]:
+        """The loop analysis of the sample ``values`` (None without loop requirements) and
+        every requirement evaluated on it, then on the flights of ``sample`` (its noise)."""
+        a, out = None, []
+        if self.requirements:
+            a, out = self._loop_results(values)
+        if self.flights is not None:
+            out += self.flights.fly(values, sample)
+        return a, out
+
+    def _loop_results(
+        self, values: Mapping[str, float]
+    ) -> tuple[LoopAnalysis, list[RequirementResult]]:
         loop = self.loop(values)
         flex = any(r.quantity is Quantity.FLEXIBLE_ATTENUATION_DB for r in self.requirements)
-        a = analyse_loop(
-            loop,
-            settings=AnalysisSettings(
-                points=(LoopPoint.INPUT,), flexible=AT_SAMPLE if flex else None
-            ),
-        )
+        if self.analysis == "fast":
+            a = campaign_analysis(loop, self.requirements, flexible=AT_SAMPLE if flex else None)
+        else:
+            a = analyse_loop(
+                loop,
+                settings=AnalysisSettings(
+                    points=(LoopPoint.INPUT,), flexible=AT_SAMPLE if flex else None
+                ),
+            )
         out = []
         for r in self.requirements:
             flexible = {dispersion_of(r): a.flexible} if a.flexible is not None else None
             out.append(evaluate_loop_requirement(r, a, flexible))
         return a, out
 
-    def evaluate(self, values: Mapping[str, float]) -> dict[str, float | bool | None]:
+    def evaluate(
+        self, values: Mapping[str, float], sample: int = 0
+    ) -> dict[str, float | bool | None]:
         """``{requirement id: value, requirement id + ".passed": verdict, "stable": ...}``
-        of the sample ``values`` (``None``: no value, e.g. an unstable loop)."""
-        a, results = self.results(values)
-        out: dict[str, float | bool | None] = {"stable": bool(a.stability.stable)}
+        of the sample ``values`` (``None``: no value, e.g. an unstable loop); ``sample``:
+        its index (the noise stream of its flights)."""
+        a, results = self.results(values, sample)
+        out: dict[str, float | bool | None] = {}
+        if a is not None:
+            out["stable"] = bool(a.stability.stable)
         for res in results:
             v = res.value
             out[res.id] = None if v is None or not np.isfinite(v) else float(v)

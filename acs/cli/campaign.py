@@ -47,8 +47,8 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 @memoised("cli.campaign_evaluators", maxsize=4)
 def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN201
-    """``(campaign, evaluator)`` of a campaign file, kept per process (:mod:`acs.memo`: the
-    workers build it once each: read the files, design the controller)."""
+    """``(campaign, evaluator)`` of a campaign file, kept per process (:mod:`acs.memo`: read
+    the files, design the controller; the engine sends it to the workers)."""
     from dataclasses import replace
 
     from acs.campaign.evaluate import Evaluator, loop_requirements
@@ -63,16 +63,43 @@ def load_evaluator(campaign_path: str, samples: int | None = None):  # noqa: ANN
     spec = load_design(c.design_path)
     sc = load_model(spec.model_path)
     check_against_design(c, spec, sc)
+    designed = design(spec, sc)
+    flights = None
+    if c.flights:
+        from acs.campaign.flights import Flights
+        from acs.io.scenario_file import load_scenario
+
+        flown = tuple(
+            r
+            for r in spec.requirements
+            if r.quantity.context == "scenario" and (not c.requirements or r.id in c.requirements)
+        )
+        scenarios = tuple(load_scenario(p, orbit=sc.orbit) for p in spec.scenario_paths)
+        flights = Flights(
+            sc=sc, spec=spec, design=designed, scenarios=scenarios, requirements=flown,
+            seed=c.seed,
+        )  # fmt: skip
     ev = Evaluator(
         sc=sc,
-        design=design(spec, sc),
+        design=designed,
         requirements=loop_requirements(spec.requirements, c.requirements),
+        analysis=c.analysis,
+        flights=flights,
     )
     return c, ev
 
 
-def _evaluator_only(campaign_path: str):  # noqa: ANN201
-    return load_evaluator(campaign_path)[1]
+def _evaluator_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    return load_evaluator(campaign_path, samples)[1]
+
+
+@functools.lru_cache(maxsize=4)
+def _loop_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
+    """The evaluator without its flights (the worst-case search is over loop quantities)."""
+    from dataclasses import replace
+
+    ev = load_evaluator(campaign_path, samples)[1]
+    return ev if ev.flights is None else replace(ev, flights=None)
 
 
 def _header(c, ev) -> dict:  # noqa: ANN001
@@ -85,6 +112,7 @@ def _header(c, ev) -> dict:  # noqa: ANN001
         "seed": c.seed,
         "samples": c.count,
         "extendable": c.sampler in (Sampler.MONTE_CARLO, Sampler.SOBOL),
+        "analysis": c.analysis,
         "parameters": list(c.names),
         "quantities": list(ev.quantities),
         "sha256": {
@@ -101,7 +129,7 @@ def _one(c, ev, k: int) -> int:  # noqa: ANN001
     if not 0 <= k < c.count:
         raise AcsInputError(f"--sample must be in [0, {c.count - 1}], got {k}")
     values = dict(zip(c.names, (float(v) for v in c.values(range(k, k + 1))[0]), strict=True))
-    return _show(ev, values, f"{c.name}: sample {k}")
+    return _show(ev, values, f"{c.name}: sample {k}", sample=k)
 
 
 def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
@@ -119,14 +147,15 @@ def _worst_point(c, ev, out: Path, rid: str) -> int:  # noqa: ANN001
     return _show(ev, values, f"{c.name}: worst point of {rid} ({found[rid]['origin']})")
 
 
-def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
+def _show(ev, values: dict, title: str, sample: int = 0) -> int:  # noqa: ANN001
     from acs.review.requirements import format_value
 
     print(title)
     for n, v in values.items():
         print(f"  {n} = {v!r}")
-    a, results = ev.results(values)
-    print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
+    a, results = ev.results(values, sample)
+    if a is not None:
+        print(f"  closed loop {'stable' if a.stability.stable else 'UNSTABLE'}")
     for r in results:
         tag = "PASS" if r.passed else "FAIL"
         print(f"  [{tag}] {r.id}: {format_value(r.value)} {r.unit} ({r.worst}) {r.message}")
@@ -134,13 +163,26 @@ def _show(ev, values: dict, title: str) -> int:  # noqa: ANN001
 
 
 def run(args: argparse.Namespace) -> int:
-    from acs.campaign.engine import Progress, Task, run_samples
+    from acs.campaign.engine import Engine
+
+    if args.workers is not None and args.workers < 1:
+        from acs.errors import AcsInputError
+
+        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
+    one = args.sample is not None or args.worst is not None
+    # the cluster starts (workers spawn and import) while this process designs
+    with Engine(
+        workers=None if one else args.workers, scheduler=None if one else args.scheduler
+    ) as engine:
+        return _run(args, engine)
+
+
+def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
+    from acs.campaign.engine import Progress, Task
     from acs.campaign.summary import campaign_summary
     from acs.errors import AcsInputError
     from acs.io.campaign_results import ResultStore, write_json, write_table
 
-    if args.workers is not None and args.workers < 1:
-        raise AcsInputError(f"--workers must be >= 1, got {args.workers}")
     if args.samples is not None and args.samples < 1:
         raise AcsInputError(f"--samples must be >= 1, got {args.samples}")
     path = str(args.campaign.resolve())
@@ -152,7 +194,9 @@ def run(args: argparse.Namespace) -> int:
         return _worst_point(c, ev, out, args.worst)
     store = ResultStore(out, _header(c, ev), resume=args.resume)
     todo = [k for k in range(c.count) if k not in store.rows]
-    task = Task(make=functools.partial(_evaluator_only, path), names=c.names)
+    task = Task(
+        make=functools.partial(_evaluator_only, path, args.samples), names=c.names, pass_sample=True
+    )
     values = c.values()
     quiet = args.no_progress or not sys.stderr.isatty()
 
@@ -167,25 +211,20 @@ def run(args: argparse.Namespace) -> int:
         bar(row)
 
     try:
-        run_samples(
-            task,
-            [(k, tuple(values[k])) for k in todo],
-            on_row=on_row,
-            workers=args.workers,
-            scheduler=args.scheduler,
-        )
+        engine.run(task, [(k, tuple(values[k])) for k in todo], on_row=on_row)
     finally:
         store.close()
         if not quiet:
             sys.stderr.write("\n")
     rows = [r for r in store.sorted_rows() if r["sample"] < c.count]  # --samples may shrink
     write_table(out, rows, c.names, [q for r in ev.quantities for q in (r, f"{r}.passed")])
-    reqs = [(r.id, r.sense, r.limit) for r in ev.requirements]
+    reqs = [(r.id, r.sense, r.limit) for r in ev.all_requirements]
     summary = campaign_summary(c.name, reqs, rows, c.names, c.statistics)
     write_json(out / "summary.json", summary)
     _print_summary(summary)
     if c.worst_case is not None and not args.no_worst_case:
-        _worst_cases(c, ev, rows, out, task, workers=args.workers, scheduler=args.scheduler)
+        loop_task = Task(make=functools.partial(_loop_only, path, args.samples), names=c.names)
+        _worst_cases(c, loop_task.make(), rows, out, loop_task, engine)
     print(f"results: {out}")
     return 1 if summary["passed"] is False else 0
 
@@ -209,14 +248,13 @@ def _print_summary(s: dict) -> None:
     )
 
 
-def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  # noqa: ANN001
+def _worst_cases(c, ev, rows, out: Path, task, engine) -> None:  # noqa: ANN001
     """The ``[worst_case]`` search of each named requirement (:mod:`acs.campaign.worst`):
     the corners through the engine (in parallel on a cluster), the local searches here."""
     import math
 
     import numpy as np
 
-    from acs.campaign.engine import run_samples
     from acs.campaign.statistics import spearman
     from acs.campaign.worst import box_corners, sensitivity_corner, worst_case
     from acs.io.campaign_results import write_json
@@ -228,12 +266,10 @@ def _worst_cases(c, ev, rows, out: Path, task, *, workers, scheduler) -> None:  
     corner_rows: dict[int, dict] = {}
     corners = box_corners(bounds) if wc.corners else []
     if corners:
-        run_samples(
+        engine.run(
             task,
             [(k, tuple(x)) for k, x in enumerate(corners)],
             on_row=lambda r: corner_rows.__setitem__(r["sample"], r),
-            workers=workers,
-            scheduler=scheduler,
         )
 
     def signed(v: float | None, sign: float) -> float:
