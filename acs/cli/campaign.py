@@ -93,7 +93,7 @@ def _evaluator_only(campaign_path: str, samples: int | None = None):  # noqa: AN
     return load_evaluator(campaign_path, samples)[1]
 
 
-@functools.lru_cache(maxsize=4)
+@memoised("cli.campaign_loop_evaluators", maxsize=4)
 def _loop_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
     """The evaluator without its flights (the worst-case search is over loop quantities)."""
     from dataclasses import replace
