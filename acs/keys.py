@@ -13,8 +13,17 @@ import numpy as np
 
 
 def content_key(value: Any) -> Hashable:
-    """A hashable key of ``value``'s content (module docstring); ``TypeError`` for anything
-    else (so that an unknown object never silently shares a key)."""
+    """A hashable key of ``value``'s content: equal keys exactly when the data are equal.
+
+    Handles ``None``, numbers (floats by their exact bits), strings, bytes, enums, numpy
+    arrays (dtype, shape and bytes), dataclass instances (field by field), mappings and
+    lists/tuples, recursively; the type name is part of the key.
+
+    Raises
+    ------
+    TypeError
+        For any other type, so that an unknown object never silently shares a key.
+    """
     if value is None or isinstance(value, bool | int | str | bytes):
         return (type(value).__name__, value)
     if isinstance(value, float | np.floating):

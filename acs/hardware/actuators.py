@@ -76,7 +76,10 @@ class IdealTorque:
 
 @dataclass(frozen=True, kw_only=True)
 class ReactionWheels:
-    """A reaction-wheel set (module docstring). SI: N m, N m s, kg m^2, rad/s.
+    """A set of ``n`` reaction wheels: spin axes, inertias, limits, friction and the
+    null-space momentum management that allocates a body-torque demand to motor torques
+    (allocation, limiting and friction law in the module docstring). SI: N m, N m s,
+    kg m^2, rad/s.
 
     Attributes
     ----------
@@ -167,7 +170,9 @@ class ReactionWheels:
 
 @dataclass(frozen=True, kw_only=True)
 class SolarArrayDrive:
-    """Hinge drive of one hinged appendage (module docstring). N m, rad."""
+    """The drive of the hinge ``hinge``: a continuous inner loop with gains ``kp`` (N m/rad)
+    and ``kd`` (N m s/rad) on the commanded angle, clipped to ``torque_limit`` (N m); the
+    drive law is in the module docstring."""
 
     hinge: str
     torque_limit: float

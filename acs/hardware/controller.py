@@ -269,7 +269,7 @@ class LinearController(DiscreteController):
     ----------
     sys
         Discrete ``StateSpace`` with ``dt > 0``; input names from the measurement signals,
-        output names from the command signals (module docstring).
+        output names from the command signals (listed in the module docstring).
     discretisation
         How it was obtained from a continuous design (``None``: designed in discrete time);
         kept for reports.

@@ -42,7 +42,16 @@ _DIST_KEYS = {
 
 
 def load_campaign(path: Path) -> CampaignSpec:
-    """Read and validate a campaign file (module docstring); the design file must exist."""
+    """Read a campaign TOML file and parse it with :func:`parse_campaign`.
+
+    The format is in ``docs/campaigns.md``; the design file it names (relative to the
+    campaign file's folder) must exist.
+
+    Raises
+    ------
+    AcsInputError
+        The file is missing or unreadable, not TOML, or its content is invalid.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")

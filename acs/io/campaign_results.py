@@ -44,7 +44,28 @@ def file_hash(path: Path) -> str:
 
 
 class ResultStore:
-    """Append-only row store in ``out`` (module docstring)."""
+    """Append-only store of the rows of one campaign in the folder ``out``.
+
+    Writes ``campaign.json`` (the header) and appends to ``samples.jsonl``, one line per
+    row, flushed and synced as written; the layout is in the module docstring.
+
+    Parameters
+    ----------
+    out
+        The results folder (created if absent).
+    header
+        What the rows belong to (campaign name, sampler, seed, hashes...). On resume every
+        key must equal the stored header's, except ``samples`` when ``header["extendable"]``.
+    resume
+        Continue the rows already in ``out``: the complete lines are loaded into
+        :attr:`rows` and a line cut by a kill is truncated away.
+
+    Raises
+    ------
+    AcsInputError
+        ``out`` already holds results and ``resume`` is false, or they belong to another
+        campaign.
+    """
 
     def __init__(self, out: Path, header: dict[str, Any], *, resume: bool) -> None:
         self.out = Path(out)

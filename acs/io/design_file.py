@@ -134,7 +134,10 @@ _VER = ("scenarios",)
 
 
 def load_design(path: Path) -> DesignSpec:
-    """Read a design file (module docstring).
+    """Read a design TOML file and parse it with :func:`parse_design`.
+
+    Units in the field names are converted to SI and paths are taken relative to the
+    file's folder (the module docstring and ``docs/design.md`` describe the format).
 
     Raises
     ------

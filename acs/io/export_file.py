@@ -70,7 +70,11 @@ def _json_value(v: Any) -> Any:
 
 
 def json_text(tree: Mapping[str, Any]) -> str:
-    """The export tree as JSON text (module docstring)."""
+    """The export tree as JSON text, with ``"$schema": "controller_export.schema.json"``.
+
+    Arrays become ``{"shape": [..], "data": [..]}`` (row-major), non-finite numbers
+    ``null``; indented by one space, ending with a newline.
+    """
     doc = {"$schema": "controller_export.schema.json", **_json_value(tree)}
     return json.dumps(doc, indent=1, allow_nan=False) + "\n"
 
@@ -99,7 +103,11 @@ def read_json(text: str, *, where: str = "<json>") -> dict[str, Any]:
 
 
 def mat_bytes(tree: Mapping[str, Any]) -> bytes:
-    """The ``.mat`` file (``scipy.io.savemat``) of the tree (module docstring)."""
+    """The bytes of a MATLAB 5 ``.mat`` file (``scipy.io.savemat``) holding the tree.
+
+    Top-level keys become variables, nested mappings structs, lists of strings cell
+    arrays, other lists double arrays and booleans ``uint8``; 1-D arrays are columns.
+    """
     import io
 
     import scipy.io  # type: ignore[import-untyped]
@@ -124,7 +132,17 @@ def mat_bytes(tree: Mapping[str, Any]) -> bytes:
 
 
 def header_text(tree: Mapping[str, Any], *, prefix: str) -> str:
-    """A C header of every constant of the tree (module docstring)."""
+    """A C header (include guard ``<PREFIX>_CONSTANTS_H``) of every constant of the tree.
+
+    Scalars are ``#define <PREFIX>_<PATH>``, arrays ``static const double`` with
+    ``_ROWS``/``_COLS`` macros, lists of names a ``_COUNT`` macro and a comment; the
+    layout is in the module docstring.
+
+    Raises
+    ------
+    AcsInputError
+        A value of a type the header cannot hold.
+    """
     P = c_identifier(prefix).upper()
     guard = f"{P}_CONSTANTS_H"
     out = [

@@ -153,7 +153,17 @@ def _num(v: object, where: str, key: str) -> float:
 
 
 def read_baseline(path: Path, *, design: str) -> BaselineValues:
-    """Read and validate the baseline of ``design`` (module docstring)."""
+    """Read and validate the baseline file ``path`` of the design named ``design``.
+
+    Checks the schema (``acs.baseline/1``), the design name, the allowed top-level keys and
+    that every value is a number (``"inf"``/``"-inf"`` allowed); the format is in the
+    module docstring.
+
+    Raises
+    ------
+    AcsInputError
+        The file is missing, not JSON, or any of those checks fails (naming the file).
+    """
     where = str(path)
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
