@@ -172,7 +172,9 @@ def _biquad_ss(
 
 @dataclass(frozen=True, kw_only=True)
 class Notch:
-    """Second-order notch (module docstring): centre ``freq_hz``, dampings ``zeta_z < zeta_p``.
+    """Second-order notch ``(s^2 + 2 zeta_z w0 s + w0^2) / (s^2 + 2 zeta_p w0 s + w0^2)``,
+    ``w0 = 2 pi freq_hz``, with ``0 <= zeta_z < zeta_p``: gain ``zeta_z / zeta_p`` at the
+    centre, unity far from it (band and phase formulas in the module docstring).
 
     Build it with :meth:`from_q`, :meth:`from_damping` or :meth:`for_band`.
     """

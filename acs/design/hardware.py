@@ -81,7 +81,31 @@ def estimator_sensors(
     estimate_gyro_bias: bool,
     use_encoders: bool,
 ) -> Sensors:
-    """The noise models the Kalman estimator uses (module docstring)."""
+    """The sensor noise models the Kalman estimator uses, from the design's sensor suite.
+
+    Parameters
+    ----------
+    sensors
+        The design's sensors; a star tracker with noise > 0 on every axis and a gyro with
+        angle random walk > 0 are required.
+    hinges
+        Names of the hinges whose encoders are used (when ``use_encoders``).
+    estimate_gyro_bias
+        Estimate the gyro bias (then the gyro rate random walk must be > 0).
+    use_encoders
+        Measure the hinge angles: each encoder's 1-sigma noise is
+        ``hypot(noise, resolution / sqrt(12))`` (quantisation as uniform noise).
+
+    Returns
+    -------
+    Sensors
+        Star tracker, gyro and encoder noises for :mod:`acs.design.kalman`.
+
+    Raises
+    ------
+    DesignError
+        A required sensor or noise is missing or not > 0.
+    """
     st = sensors.star_tracker if sensors is not None else None
     gy = sensors.gyro if sensors is not None else None
     if st is None or not np.all(np.asarray(st.noise) > 0):

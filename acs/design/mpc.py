@@ -154,7 +154,38 @@ def design_mpc(
     name: str = "mpc",
     wheel_axes: FloatArray | None = None,
 ) -> MpcDesign:
-    """Build the MPC (module docstring). Integral action is not part of the MPC."""
+    """Build the MPC: the QP model, its explicit unconstrained gain and linear equivalent.
+
+    The state weight ``Q`` and ``R`` come from :func:`acs.design.lqg.weights` (Bryson),
+    the terminal cost is the DARE solution of the sampled augmented plant, so that with
+    no active constraint the MPC law equals the LQR law (module docstring).
+
+    Parameters
+    ----------
+    plant, sampled
+        The design plant and its sampled, delay-augmented form.
+    estimator
+        The Kalman estimator the controller runs.
+    w
+        LQR weights; ``integral_time`` must be ``None`` (no integral action in the MPC).
+    settings
+        Horizon, torque and state bounds, QP formulation and OSQP options.
+    name
+        Name of the design (its explicit equivalent is ``<name>_explicit``).
+    wheel_axes
+        (3, n) wheel spin axes, if the controller measures the wheel momenta.
+
+    Returns
+    -------
+    MpcDesign
+        The QP model, the explicit gains ``K``, ``K_alpha``, the LQR gain and the
+        linear equivalent (unconstrained law with the estimator).
+
+    Raises
+    ------
+    DesignError
+        ``w.integral_time`` is set.
+    """
     if w.integral_time is not None:
         raise DesignError("MPC: integral action is not supported (set no integral_time)")
     Phi, G, _, Ga, names = sampled.augmented()
@@ -224,7 +255,10 @@ class MpcStepInfo:
 
 
 class MpcController(DiscreteController):
-    """The MPC as a controller of :mod:`acs.hardware.controller` (module docstring).
+    """The MPC as a controller of :mod:`acs.hardware.controller`: each ``step`` updates the
+    estimator, solves the QP with OSQP (warm-started) and issues the first command,
+    falling back to the previous plan or the explicit gain when the solve fails (the
+    steps are listed in the module docstring).
 
     ``ss`` is ``None`` (the law is nonlinear); :attr:`linear_equivalent` is the
     unconstrained explicit law with the estimator, for linear analysis.

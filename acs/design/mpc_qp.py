@@ -78,7 +78,20 @@ class StateBounds:
 
 @dataclass(frozen=True, kw_only=True)
 class MpcModel:
-    """Everything the QP needs (module docstring)."""
+    """The prediction model, weights and bounds the QP is built from.
+
+    ``Phi`` (na, na), ``G`` (na, 3) and ``Gw = G J + Ga`` (na, 3) are the delay-augmented
+    sampled dynamics ``xi+ = Phi xi + G du + Gw alpha``; ``Q``, ``R`` the stage weights,
+    ``P`` the terminal weight (the DARE solution); ``C_omega`` (3, na) picks the rate error;
+    ``horizon`` is ``N`` (samples), ``dt`` the sample period (s), ``torque_max`` (3,) the
+    hard torque bounds (N m), ``bounds`` the optional rate/momentum bounds and
+    ``slack_weight``, ``slack_quadratic`` their penalties on the normalised cost.
+
+    Raises
+    ------
+    DesignError
+        ``horizon`` is not an integer >= 1.
+    """
 
     Phi: FloatArray  # (na, na)
     G: FloatArray  # (na, 3)
@@ -168,7 +181,13 @@ class _Common:
 
 
 class CondensedQp(_Common):
-    """States eliminated (module docstring)."""
+    """The condensed QP: the states are eliminated, ``X = Sx xi0 + Su U + Sw alpha``.
+
+    The variables are the ``N`` input corrections ``du_i`` (then the slacks); the Hessian
+    ``P`` (upper triangle) and the constraint matrix ``A`` are fixed, and per step only
+    ``q = Fx xi0 + Fa alpha`` and the bounds change. The cost is divided by the largest
+    diagonal entry of the condensed Hessian (:attr:`scale`).
+    """
 
     formulation = QpFormulation.CONDENSED
 
@@ -236,7 +255,11 @@ class CondensedQp(_Common):
         omega_ref: FloatArray,
         h0: FloatArray,
     ) -> QpVectors:
-        """``q, l, u`` for the current state (module docstring)."""
+        """``q, l, u`` for the state ``xi0``, the reference acceleration ``alpha`` and rate
+        ``omega_ref``, the feedforward torque ``u_ff`` and the wheel momentum ``h0``.
+
+        ``q = (Fx xi0 + Fa alpha, slack weights)``; ``l, u`` from :meth:`bounds`.
+        """
         q = np.concatenate([self.Fx @ xi0 + self.Fa @ alpha, self.q_slack])
         lo, hi = self.bounds(xi0, alpha, u_ff, omega_ref, h0)
         return QpVectors(q=q, l=lo, u=hi)
@@ -254,7 +277,10 @@ class CondensedQp(_Common):
         omega_ref: FloatArray,
         h0: FloatArray,
     ) -> tuple[FloatArray, FloatArray]:
-        """``l, u`` of the constraint rows (module docstring)."""
+        """``l, u`` of the constraint rows, block by block: the torque box on ``du``, the
+        rate bounds (moving with ``xi0``, ``alpha`` and ``omega_ref``), the momentum bounds
+        (moving with ``u_ff`` and ``h0``), each as upper/lower rows with a slack when soft,
+        then ``slack >= 0``."""
         m = self.model
         N = m.horizon
         lb, ub = [], []
@@ -301,7 +327,11 @@ def _sided(name: str, lo: FloatArray, hi: FloatArray) -> tuple[FloatArray, Float
 
 
 class SparseQp(_Common):
-    """States kept as variables, dynamics as equality constraints (module docstring).
+    """The sparse QP: states and inputs are variables, the dynamics equality constraints.
+
+    ``q`` is fixed (zero but for the slack weights); per step only the bounds change (the
+    first dynamics rows carry ``Phi xi0``). The cost is divided by the largest input
+    weight (:attr:`scale`).
 
     The state variables are scaled, ``xi = D xi~`` with ``D = diag(P)^(-1/2)``, so that
     all cost terms are O(1) (measured: 275 -> fewer OSQP iterations per warm-started step).
@@ -394,7 +424,10 @@ class SparseQp(_Common):
         omega_ref: FloatArray,
         h0: FloatArray,
     ) -> tuple[FloatArray, FloatArray]:
-        """``l, u`` of the constraint rows (module docstring)."""
+        """``l, u`` of the constraint rows, block by block: the dynamics equalities
+        (``l = u``: ``Gw alpha`` at every step plus ``Phi xi0`` at the first, scaled), the
+        torque box on ``du``, the rate and momentum bounds (upper/lower rows with a slack
+        when soft), then ``slack >= 0``."""
         m = self.model
         N = m.horizon
         lb, ub = [], []

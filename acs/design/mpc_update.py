@@ -29,7 +29,11 @@ __all__ = ["QpUpdate"]
 
 
 class QpUpdate:
-    """Which of ``q, l, u`` to send to OSQP this step, and their values (module docstring).
+    """Which of ``q, l, u`` to send to OSQP this step, and their values.
+
+    Condensed: ``q`` is rewritten every step (``Fa alpha`` only when ``alpha`` changed);
+    sparse: ``q`` is sent once. The bounds are recomputed and sent only when one of the
+    inputs they depend on differs bit for bit from the last update (module docstring).
 
     Call :meth:`invalidate` whenever the solver's vectors may differ from the last ones
     returned (a new setup, or an update that raised)."""

@@ -36,7 +36,12 @@ class Loss(enum.Enum):
 
 @dataclass(frozen=True, kw_only=True)
 class ModeLoss:
-    """One mode lost to the PBH test (module docstring)."""
+    """One mode the PBH test finds uncontrollable or unobservable (``kind``).
+
+    ``eigenvalue`` of ``A`` (rad/s, continuous), its frequency ``freq_hz`` and damping
+    ``zeta``, whether it is asymptotically ``stable``, the PBH ``measure`` and the dominant
+    ``states`` of the null vector (entries above 30 % of the largest, module docstring).
+    """
 
     kind: Loss
     eigenvalue: complex

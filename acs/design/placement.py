@@ -96,7 +96,8 @@ class ModeAction(enum.Enum):
 
 @dataclass(frozen=True, kw_only=True)
 class NotchPolicy:
-    """Settings of :func:`place_notches` (module docstring).
+    """Settings of :func:`place_notches`: the modal uncertainty and gain margin that decide
+    whether a mode needs a notch, and the range, depth and bounds of the notches placed.
 
     Attributes
     ----------
@@ -118,8 +119,8 @@ class NotchPolicy:
         The modal damping is taken as this fraction of its nominal value (in (0, 1]; 0.5:
         damping known to a factor of two, as the analysis package assumes by default).
     min_q, max_q : float
-        Bounds on the quality factor of a placed notch (module docstring), ``0 < min_q <
-        max_q``.
+        Bounds on the quality factor of a placed notch (the module docstring says why),
+        ``0 < min_q < max_q``.
     max_phase_cost_deg : float
         Phase lag (deg, in (0, 90)) the automatic notches of one axis may add together at
         the rigid-body crossover.
@@ -206,7 +207,12 @@ _N_WINDOW = 31  # points over +-4 zeta around a moved resonance
 
 
 class ModalLoop:
-    """The loop at the plant input in modal form (module docstring).
+    """The loop at the plant input in modal form, ``M(jw) = diag(F) J_dec diag(C) G(jw)
+    exp(-jw (delay + dt/2))``, from the coupled modes of the design plant.
+
+    :meth:`matrix` evaluates ``M`` (optionally with one mode moved and its damping
+    scaled), :meth:`loop_at_a_time` the loop of one torque axis with the others closed and
+    :meth:`peak_db` the worst peak near a moved resonance (module docstring).
 
     Parameters
     ----------

@@ -80,7 +80,22 @@ def check_weight(
 
 
 def bryson(x_max: Sequence[float], u_max: Sequence[float]) -> tuple[FloatArray, FloatArray]:
-    """``(Q, R)`` by Bryson's rule (module docstring). ``inf`` in ``x_max`` = no weight."""
+    """Diagonal weights ``(Q, R)`` by Bryson's rule: ``Q_ii = 1 / x_max_i^2``,
+    ``R_ii = 1 / u_max_i^2``.
+
+    Parameters
+    ----------
+    x_max
+        Largest acceptable excursion of each state (> 0; ``inf`` = the state is not
+        weighted).
+    u_max
+        Largest acceptable value of each input (> 0 and finite).
+
+    Raises
+    ------
+    DesignError
+        A maximum is not > 0, or an input maximum is infinite.
+    """
     xs = np.asarray(x_max, dtype=float)
     us = np.asarray(u_max, dtype=float)
     if np.any(~(xs > 0)) or np.any(~(us > 0)) or np.any(np.isinf(us)):
@@ -115,7 +130,33 @@ def _check(
 def lqr(
     A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, N: ArrayLike | None = None
 ) -> LqrResult:
-    """Continuous-time LQR (module docstring)."""
+    """Continuous-time LQR of ``x' = A x + B u`` with cost ``int (x'Qx + u'Ru + 2x'Nu) dt``.
+
+    Solves the CARE with :func:`scipy.linalg.solve_continuous_are` and returns
+    ``K = R^-1 (B'S + N')`` for ``u = -K x`` (equations in the module docstring).
+
+    Parameters
+    ----------
+    A, B
+        ``n x n`` and ``n x m`` system matrices.
+    Q, R, N
+        State weight (``n x n``, symmetric PSD), input weight (``m x m``, symmetric
+        positive definite), cross weight (``n x m``, default zero); ``[[Q, N], [N', R]]``
+        must be PSD.
+
+    Returns
+    -------
+    LqrResult
+        ``K``, ``S``, the closed-loop eigenvalues of ``A - B K`` and the relative residual
+        of the CARE (``discrete=False``).
+
+    Raises
+    ------
+    DesignError
+        Wrong shapes or weights that are not symmetric/definite as required.
+    AcsNumericalError
+        No stabilising Riccati solution.
+    """
     A, B, Q, R, N = _check(A, B, Q, R, N)
     try:
         S = sla.solve_continuous_are(A, B, Q, R, s=N)
@@ -141,7 +182,34 @@ def lqr(
 def dlqr(
     A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, *, N: ArrayLike | None = None
 ) -> LqrResult:
-    """Discrete-time LQR (module docstring)."""
+    """Discrete-time LQR of ``x+ = A x + B u`` with cost ``sum (x'Qx + u'Ru + 2x'Nu)``.
+
+    Solves the DARE with :func:`scipy.linalg.solve_discrete_are`, then refines ``S`` by up
+    to 3 Newton (Hewer) steps while the relative residual exceeds 1e-13 and decreases;
+    ``K = (R + B'SB)^-1 (B'SA + N')`` for ``u = -K x`` (module docstring).
+
+    Parameters
+    ----------
+    A, B
+        ``n x n`` and ``n x m`` system matrices.
+    Q, R, N
+        State weight (``n x n``, symmetric PSD), input weight (``m x m``, symmetric
+        positive definite), cross weight (``n x m``, default zero); ``[[Q, N], [N', R]]``
+        must be PSD.
+
+    Returns
+    -------
+    LqrResult
+        ``K``, ``S``, the closed-loop eigenvalues of ``A - B K`` and the relative residual
+        of the DARE (``discrete=True``).
+
+    Raises
+    ------
+    DesignError
+        Wrong shapes or weights that are not symmetric/definite as required.
+    AcsNumericalError
+        No stabilising Riccati solution.
+    """
     A, B, Q, R, N = _check(A, B, Q, R, N)
     try:
         S = sla.solve_discrete_are(A, B, Q, R, s=N)
