@@ -109,7 +109,9 @@ class ProcessNoise:
 
 @dataclass(frozen=True, kw_only=True)
 class Estimator:
-    """The current-form estimator of the module docstring.
+    """A steady-state Kalman estimator in current form: measurement update
+    ``x+ = x- + M (y - C x-)``, time update ``x-' = Phi x+ + G0 u + G1 u_prev + Ga alpha``
+    (module docstring).
 
     Attributes
     ----------
@@ -157,7 +159,34 @@ def design_estimator(
     sensors: Sensors,
     noise: ProcessNoise,
 ) -> Estimator:
-    """Steady-state Kalman estimator (module docstring)."""
+    """Design the steady-state Kalman estimator of ``sampled`` for the given sensors.
+
+    Measurements: star tracker (``theta``), gyro (``omega``, noise ``arw / sqrt(dt)``) and
+    the hinge encoders of ``sensors``; process noise: the disturbance torque through
+    ``Gd`` and, if ``noise.modal > 0``, a modal forcing on every modal rate; with
+    ``sensors.gyro.estimate_bias`` three gyro-bias random-walk states are appended. The
+    prior covariance ``P`` solves the dual DARE and ``M = P C' (C P C' + R)^-1``.
+
+    Parameters
+    ----------
+    plant, sampled
+        The design plant and its sampled form (the estimator's model).
+    sensors
+        Sensor noise models (:func:`acs.design.hardware.estimator_sensors`).
+    noise
+        Process noise: torque sigma (N m) and modal forcing sigma.
+
+    Returns
+    -------
+    Estimator
+
+    Raises
+    ------
+    DesignError
+        An encoder names no hinge of the plant, or its noise is not > 0.
+    AcsNumericalError
+        The dual Riccati equation has no stabilising solution.
+    """
     n = sampled.n
     names = list(plant.state_names)
     rows, r_diag = [], []

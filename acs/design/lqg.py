@@ -51,7 +51,22 @@ __all__ = [
 
 @dataclass(frozen=True, kw_only=True)
 class LqrWeights:
-    """Bryson maxima (module docstring). ``integral_time`` ``None`` = no integral action."""
+    """The LQR weights as Bryson maxima (weighting rules in the module docstring).
+
+    Attributes
+    ----------
+    theta_max : (3,)
+        Largest acceptable attitude error per axis (rad), > 0.
+    omega_max : (3,)
+        Largest acceptable rate error per axis (rad/s), > 0.
+    torque_max : (3,)
+        Largest acceptable body torque per axis (N m), > 0 and finite.
+    elastic_energy_max : float
+        Largest acceptable elastic + kinetic energy of the flexible coordinates (J);
+        ``inf`` = unweighted.
+    integral_time : float or None
+        Integral time ``T_I`` (s) of the attitude integral; ``None`` = no integral action.
+    """
 
     theta_max: tuple[float, float, float]
     omega_max: tuple[float, float, float]
@@ -82,7 +97,14 @@ def coordinate_indices(plant: DesignPlant) -> tuple[list[int], list[int]]:
 
 
 def weights(plant: DesignPlant, w: LqrWeights) -> tuple[FloatArray, FloatArray]:
-    """``(Q_x, R)`` on the plant states (module docstring)."""
+    """``(Q_x, R)`` on the plant states by Bryson's rule.
+
+    ``Q_x`` weights ``theta`` by ``1/theta_max^2`` and ``omega`` by ``1/omega_max^2`` per
+    axis and, when ``w.elastic_energy_max`` is finite, the flexible positions and rates by
+    ``K_ss / (2 E_max)`` and ``M_ss / (2 E_max)`` (so ``x' Q x`` holds ``E / E_max``);
+    ``R = diag(1/torque_max^2)``. The integral weight is added by
+    :func:`design_regulator`.
+    """
     n = plant.n
     Q = np.zeros((n, n))
     names = list(plant.state_names)
@@ -135,7 +157,12 @@ class Regulator:
 def augmented_model(
     plant: DesignPlant, sampled: SampledPlant, *, integral: bool
 ) -> tuple[FloatArray, FloatArray, tuple[str, ...]]:
-    """``(Phi, G, names)`` of ``xi = (x, u_prev, x_I)`` (module docstring)."""
+    """``(Phi, G, names)`` of the regulator state ``xi = (x, u_prev, x_I)``.
+
+    ``u_prev`` is present only with a computational delay (:meth:`SampledPlant.augmented`),
+    the attitude integral ``x_I+ = x_I + dt theta`` (states ``theta_int_x..z``) only with
+    ``integral``.
+    """
     Phi, G, _, _, names = sampled.augmented()
     if integral:
         n = Phi.shape[0]
@@ -191,7 +218,8 @@ def compensator(
     K_alpha: FloatArray | None = None,
     name: str = "lqg",
 ) -> ct.StateSpace:
-    """The compensator of the module docstring as a discrete ``StateSpace``.
+    """The LQG compensator in current-estimator form (the equations of the module
+    docstring) as a discrete ``StateSpace``, states ``(x-, u_prev, x_I)``.
 
     ``Kx`` (3 x n), ``Ku`` (3 x 3 with delay, else 3 x 0), ``KI`` (3 x 3 with integral
     action, else 3 x 0) are the blocks of the state-feedback gain; ``K_alpha`` adds

@@ -59,7 +59,8 @@ __all__ = [
 
 @dataclass(frozen=True, kw_only=True)
 class PdGains:
-    """Per-axis acceleration gains (module docstring).
+    """Per-axis acceleration gains of the PD/PID law: ``Kp = diag(w_n^2)``,
+    ``Kd = diag(2 zeta w_n)``, ``Ki = diag(w_n^3 / r_i)`` (module docstring).
 
     Attributes
     ----------
@@ -123,7 +124,30 @@ def rigid_loop(
     dt: float,
     delay: float,
 ) -> NDArray[np.complex128]:
-    """Rigid-body loop ``L(j w)`` of one axis (module docstring) at ``freq_hz``."""
+    """Rigid-body loop of one axis, broken at the plant input, at ``freq_hz`` (Hz).
+
+    ``L(jw) = (w_n^2 + 2 zeta w_n jw + w_n^3/(r_i jw)) / (jw)^2 * F(e^{jw dt})
+    * exp(-jw (delay + dt/2))``, with ``F`` the discrete response of ``filters`` and the
+    sampler and hold as half a sample of delay.
+
+    Parameters
+    ----------
+    freq_hz
+        Frequencies (Hz), > 0.
+    gains
+        The PD/PID gains.
+    axis
+        Axis index (0, 1, 2 for x, y, z).
+    filters
+        The filter chain of that torque axis.
+    dt, delay
+        Sample period and computational delay (s).
+
+    Returns
+    -------
+    ndarray of complex
+        ``L`` at each frequency (same shape as ``freq_hz``).
+    """
     f = np.asarray(freq_hz, dtype=float)
     s = 2j * np.pi * f
     wn, z = gains.omega_n[axis], gains.zeta[axis]
@@ -258,7 +282,8 @@ class PdCompensator:
     continuous : StateSpace
         Inputs ``theta_*, omega_*`` (and ``alpha_ref_*``), outputs ``T_*``.
     discrete : StateSpace
-        The same, ``dt`` = sample period (module docstring).
+        The same with ``dt`` = sample period: static gains, Tustin integrator, each filter
+        section Tustin prewarped at its own frequency.
     """
 
     gains: PdGains
@@ -280,7 +305,17 @@ def pd_compensator(
     J_ff: FloatArray | None = None,
     name: str = "pd",
 ) -> PdCompensator:
-    """Assemble the compensator of the module docstring (continuous and discrete)."""
+    """Assemble the PD/PID + filters compensator, continuous and discrete.
+
+    ``T = F(J_dec a) + J_ff alpha_ref`` with ``a = -Kp theta - Kd omega - Ki x_I``
+    (module docstring); inputs ``theta_*, omega_*`` (and ``alpha_ref_*`` when ``J_ff`` is
+    given), outputs ``T_*``.
+
+    Raises
+    ------
+    DesignError
+        ``J_dec`` is not 3 x 3.
+    """
     J_dec = np.asarray(J_dec, dtype=float)
     if J_dec.shape != (3, 3):
         raise DesignError(f"decoupling inertia must be 3 x 3, got shape {J_dec.shape}")

@@ -84,7 +84,9 @@ class HingeDrive:
 
 @dataclass(frozen=True, kw_only=True)
 class DesignPlant:
-    """Continuous truncated plant in error coordinates (module docstring).
+    """The continuous truncated plant the controller is designed on, in error coordinates:
+    hinge drives closed, inputs body torque, disturbance torque and reference acceleration
+    (which enters as ``-alpha_ref`` on the rate rows; module docstring).
 
     Attributes
     ----------
@@ -181,7 +183,9 @@ def design_plant(
     hinge_drives: Mapping[str, HingeDrive] | None = None,
     rigid_hz: float = 1e-3,
 ) -> DesignPlant:
-    """Build the :class:`DesignPlant` of ``lin`` (module docstring).
+    """Build the :class:`DesignPlant` of ``lin``: close each hinge drive loop
+    (``M_e = -k phi - c phi_dot``), keep the inputs ``T``, ``Td`` and ``alpha_ref`` and
+    recompute the coupled modes with the drives closed.
 
     Parameters
     ----------
@@ -193,6 +197,11 @@ def design_plant(
         loop cannot hold: an error.
     rigid_hz
         Coupled modes below this frequency (Hz) count as rigid-body modes.
+
+    Raises
+    ------
+    DesignError
+        A drive names no hinge of the model, or a hinge has neither spring nor drive.
     """
     drives = dict(hinge_drives or {})
     hinges = tuple(lin.layout.hinge_names)
@@ -261,7 +270,8 @@ def design_plant(
 
 @dataclass(frozen=True, kw_only=True)
 class SampledPlant:
-    """Zero-order-hold discretisation with computational delay (module docstring).
+    """Zero-order-hold discretisation of a design plant with computational delay ``tau``:
+    ``x_{k+1} = Phi x_k + G0 u_k + G1 u_{k-1} + Gd d_k + Ga alpha_k`` (module docstring).
 
     Attributes
     ----------
@@ -308,7 +318,30 @@ class SampledPlant:
 
 
 def sample(plant: DesignPlant, *, dt: float, delay: float = 0.0) -> SampledPlant:
-    """Discretise ``plant`` (module docstring). ``0 <= delay <= dt``."""
+    """Discretise ``plant`` with a zero-order hold and a computational delay.
+
+    ``G0 = int_0^{dt-tau} e^{As} ds B`` and ``G1 = e^{A(dt-tau)} int_0^tau e^{As} ds B``
+    for the torque; the disturbance and the reference acceleration are held over the
+    whole sample.
+
+    Parameters
+    ----------
+    plant
+        The continuous design plant.
+    dt
+        Sample period (s), > 0.
+    delay
+        Computational delay ``tau`` (s) in ``[0, dt]``.
+
+    Returns
+    -------
+    SampledPlant
+
+    Raises
+    ------
+    DesignError
+        ``dt`` not > 0 or ``delay`` outside ``[0, dt]``.
+    """
     dt, delay = float(dt), float(delay)
     if not math.isfinite(dt) or dt <= 0.0:
         raise DesignError(f"sample period must be > 0 s, got {dt}")
