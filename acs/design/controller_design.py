@@ -12,9 +12,10 @@ linear equivalent).
 
 PD + notch design steps: (1) roll-off; (2) the bandwidth, given or from the target
 rigid-body phase margin with the current filters; (3) automatic notches at the coupled
-flexible modes (:mod:`acs.design.placement`) plus the explicit ones; (4) repeat 2-3 until
-the notch set stops changing (at most 4 rounds), so the bandwidth accounts for the notches'
-phase cost at crossover.
+flexible modes (:mod:`acs.design.placement`) plus the explicit ones; (4) with a phase-margin
+target, repeat 2-3 until the bandwidth settles (relative change below 0.1 %, at most 6
+rounds), then place the notches once more with the final gains, so the bandwidth accounts
+for the notches' phase cost at crossover (a given bandwidth needs a single placement).
 """
 
 from __future__ import annotations
@@ -241,7 +242,32 @@ def _loop_plant(plant: DesignPlant, sp: SampledPlant, *, name: str) -> ct.StateS
 
 
 def design(spec: DesignSpec, sc: Spacecraft) -> ControllerDesign:
-    """Design the controller of ``spec`` on the spacecraft ``sc`` (module docstring)."""
+    """Design the controller of ``spec`` on the spacecraft ``sc``.
+
+    Linearises and truncates ``sc`` at the design's operating point, builds and samples
+    the design plant, designs the PD + notch, LQG or MPC controller, computes the sampled
+    closed-loop poles on the truncated plant and runs the PBH test (module docstring).
+
+    Parameters
+    ----------
+    spec
+        The design (plant options, sampling, controller family and its settings,
+        actuators and sensors).
+    sc
+        The spacecraft model.
+
+    Returns
+    -------
+    ControllerDesign
+        The plant, the discrete compensator (for the MPC its unconstrained linear
+        equivalent), the closed-loop poles, the PBH losses, the family's details and the
+        warnings; an unstable sampled closed loop is a warning, not an error.
+
+    Raises
+    ------
+    DesignError
+        Settings the design steps reject (propagated from them).
+    """
     lin, reports = linear_model(
         sc,
         reference=spec.plant.reference,
