@@ -225,7 +225,7 @@ class CMpcController(DiscreteController):
         self._key = measurement
 
     def step_vector(self, y: np.ndarray) -> np.ndarray:
-        """One C step on the input vector ``y`` (:func:`mpc_inputs` order)."""
+        """One C step on the input vector ``y`` (:func:`acs.export.mpc_code.mpc_inputs` order)."""
         yc = np.ascontiguousarray(y, dtype=np.float64)
         u = np.empty(3)
         dp = ctypes.POINTER(ctypes.c_double)

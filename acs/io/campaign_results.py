@@ -15,7 +15,7 @@ Layout of ``--out DIR``:
 ``table.csv``
     The same rows sorted by sample index, written (atomically) when the campaign ends.
 ``summary.json``
-    The statistics (:mod:`acs.campaign.report`).
+    The statistics (:mod:`acs.campaign.summary`).
 
 JSON lines rather than Parquet: no extra dependency, append-only and crash-tolerant line
 by line, and Python's float ``repr`` round-trips every double exactly, so tables from

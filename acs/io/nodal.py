@@ -16,7 +16,7 @@ key                    shape        meaning
 ``generalised_masses`` (n,)         optional: the modes are divided by sqrt of these
 =====================  ===========  ===============================================
 
-CSV layout: one row per node and mode block, see :func:`read_nodal_csv`.
+CSV layout: one row per node and mode block, see :func:`acs.io.nodal_csv.read_nodal_csv`.
 """
 
 from __future__ import annotations

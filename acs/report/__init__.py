@@ -1,5 +1,5 @@
 """Design reports: ``index.html`` (relative PNG images, opens with no server), ``report.pdf``
-and ``margins.json`` from a :class:`acs.review.DesignReview`. An edge module: it draws
+and ``margins.json`` from a :class:`acs.review.review.DesignReview`. An edge module: it draws
 (matplotlib) and writes files; the numbers come from :mod:`acs.review`."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """``acs report A.toml B.toml --compare``: one page overlaying the designs — their flat
-margins side by side (:meth:`acs.review.DesignReview.margins`) and overlaid Bode diagrams
+margins side by side (:meth:`acs.review.review.DesignReview.margins`) and overlaid Bode diagrams
 and unit steps. An edge module: draws and writes files."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The figures of a design report, drawn from a :class:`acs.review.DesignReview`."""
+"""The figures of a design report, drawn from a :class:`acs.review.review.DesignReview`."""
 
 from __future__ import annotations
 

@@ -41,7 +41,7 @@ def phi_functions(Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
     """``e^Z, phi1(Z), phi2(Z), phi3(Z)`` with ``phi_k(z) = (e^z - sum_{j<k} z^j/j!)/z^k``.
 
     Reference implementation: one matrix exponential of the augmented block matrix (slow:
-    (4n)^3; used to test :func:`phi_doubling`).
+    (4n)^3; used to test :func:`phi_functions_fast`).
     """
     n = Z.shape[0]
     W = np.zeros((4 * n, 4 * n))

@@ -1,13 +1,20 @@
 """What ``acs verify DESIGN`` needs from a design: the data of the flight, and the designed
-object that hands out the controllers.
+object that hands out the controllers, as two structural protocols.
 
 A design file loads as plain data (:func:`acs.io.design_file.load_design` returns an
-:class:`~acs.design.spec.DesignSpec`, a :class:`VerificationDesign`); it is designed once per
-model (:func:`acs.design.controller_design.design` returns a
-:class:`~acs.design.controller_design.ControllerDesign`, a :class:`DesignedController`), and
-each flight gets a fresh controller from it; the simulator does the rest
+:class:`~acs.design.spec.DesignSpec`, which has the attributes of
+:class:`VerificationDesign`); :mod:`acs.cli.verify` designs it once per model
+(:func:`acs.design.controller_design.design` returns a
+:class:`~acs.design.controller_design.ControllerDesign`, which has the
+:meth:`~DesignedController.new_controller` of :class:`DesignedController`) and gives each
+flight a fresh controller from it. The hardware and delay of each flight are chosen by
+:func:`acs.verify.precedence.flight_hardware` (the design's hardware, the scenario's delay
+when it states one); the simulator does the rest
 (:func:`acs.verify.simulator.simulate_closed_loop`). Nothing is remembered between calls:
 the caller keeps the designed object and passes it explicitly.
+
+The protocols document that contract; no code in ``acs`` imports them
+(:func:`~acs.verify.precedence.flight_hardware` is annotated with ``DesignSpec``).
 """
 
 from __future__ import annotations
