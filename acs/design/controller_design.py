@@ -246,7 +246,7 @@ def design(spec: DesignSpec, sc: Spacecraft) -> ControllerDesign:
 
     Linearises and truncates ``sc`` at the design's operating point, builds and samples
     the design plant, designs the PD + notch, LQG or MPC controller, computes the sampled
-    closed-loop poles on the truncated plant and runs the PBH test (module docstring).
+    closed-loop poles on the truncated plant and runs the PBH test (see the module docstring).
 
     Parameters
     ----------

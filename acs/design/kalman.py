@@ -111,7 +111,7 @@ class ProcessNoise:
 class Estimator:
     """A steady-state Kalman estimator in current form: measurement update
     ``x+ = x- + M (y - C x-)``, time update ``x-' = Phi x+ + G0 u + G1 u_prev + Ga alpha``
-    (module docstring).
+    (see the module docstring).
 
     Attributes
     ----------

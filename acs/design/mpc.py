@@ -158,7 +158,7 @@ def design_mpc(
 
     The state weight ``Q`` and ``R`` come from :func:`acs.design.lqg.weights` (Bryson),
     the terminal cost is the DARE solution of the sampled augmented plant, so that with
-    no active constraint the MPC law equals the LQR law (module docstring).
+    no active constraint the MPC law equals the LQR law (see the module docstring).
 
     Parameters
     ----------

@@ -33,7 +33,7 @@ class QpUpdate:
 
     Condensed: ``q`` is rewritten every step (``Fa alpha`` only when ``alpha`` changed);
     sparse: ``q`` is sent once. The bounds are recomputed and sent only when one of the
-    inputs they depend on differs bit for bit from the last update (module docstring).
+    inputs they depend on differs bit for bit from the last update (see the module docstring).
 
     Call :meth:`invalidate` whenever the solver's vectors may differ from the last ones
     returned (a new setup, or an update that raised)."""

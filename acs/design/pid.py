@@ -60,7 +60,7 @@ __all__ = [
 @dataclass(frozen=True, kw_only=True)
 class PdGains:
     """Per-axis acceleration gains of the PD/PID law: ``Kp = diag(w_n^2)``,
-    ``Kd = diag(2 zeta w_n)``, ``Ki = diag(w_n^3 / r_i)`` (module docstring).
+    ``Kd = diag(2 zeta w_n)``, ``Ki = diag(w_n^3 / r_i)`` (see the module docstring).
 
     Attributes
     ----------
@@ -308,7 +308,7 @@ def pd_compensator(
     """Assemble the PD/PID + filters compensator, continuous and discrete.
 
     ``T = F(J_dec a) + J_ff alpha_ref`` with ``a = -Kp theta - Kd omega - Ki x_I``
-    (module docstring); inputs ``theta_*, omega_*`` (and ``alpha_ref_*`` when ``J_ff`` is
+    (see the module docstring); inputs ``theta_*, omega_*`` (and ``alpha_ref_*`` when ``J_ff`` is
     given), outputs ``T_*``.
 
     Raises

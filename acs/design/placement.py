@@ -212,7 +212,7 @@ class ModalLoop:
 
     :meth:`matrix` evaluates ``M`` (optionally with one mode moved and its damping
     scaled), :meth:`loop_at_a_time` the loop of one torque axis with the others closed and
-    :meth:`peak_db` the worst peak near a moved resonance (module docstring).
+    :meth:`peak_db` the worst peak near a moved resonance (see the module docstring).
 
     Parameters
     ----------

@@ -271,7 +271,7 @@ def design_plant(
 @dataclass(frozen=True, kw_only=True)
 class SampledPlant:
     """Zero-order-hold discretisation of a design plant with computational delay ``tau``:
-    ``x_{k+1} = Phi x_k + G0 u_k + G1 u_{k-1} + Gd d_k + Ga alpha_k`` (module docstring).
+    ``x_{k+1} = Phi x_k + G0 u_k + G1 u_{k-1} + Gd d_k + Ga alpha_k`` (see the module docstring).
 
     Attributes
     ----------

@@ -186,7 +186,7 @@ def dlqr(
 
     Solves the DARE with :func:`scipy.linalg.solve_discrete_are`, then refines ``S`` by up
     to 3 Newton (Hewer) steps while the relative residual exceeds 1e-13 and decreases;
-    ``K = (R + B'SB)^-1 (B'SA + N')`` for ``u = -K x`` (module docstring).
+    ``K = (R + B'SB)^-1 (B'SA + N')`` for ``u = -K x`` (see the module docstring).
 
     Parameters
     ----------
