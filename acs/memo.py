@@ -76,7 +76,9 @@ class _Entry:
 
 
 class Memo(Generic[V]):
-    """A bounded memo (module docstring).
+    """A named, bounded, thread-safe memo: values found by a content key (and optionally an
+    owner object), least recently used evicted first (keys, owners and bounds in the
+    module docstring).
 
     Parameters
     ----------
@@ -107,7 +109,7 @@ class Memo(Generic[V]):
     ) -> V:
         """The value stored under ``key`` (for ``owner``), else ``make()``, stored and returned.
 
-        ``key`` must be hashable and describe content (module docstring); ``owner`` is an
+        ``key`` must be hashable and describe content (see the module docstring); ``owner`` is an
         object the value belongs to, matched by identity; ``keep(value)`` false: a made
         value is returned without being stored (e.g. a compilation that fell back)."""
         full = key if owner is None else (id(owner), key)

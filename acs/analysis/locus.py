@@ -51,7 +51,29 @@ class PoleMap(Result):
 
 
 def pole_map(loop: FeedbackLoop, *, zeta_max: float = 0.3) -> PoleMap:
-    """The closed-loop poles of ``loop`` (module docstring)."""
+    """The closed-loop poles of ``loop`` as continuous-time equivalents, each named after
+    the plant mode it belongs to.
+
+    A sampled loop's poles ``z`` are mapped to ``s`` by
+    :func:`acs.analysis.sampling.unfold_poles` (an aliased mode keeps its physical
+    frequency; ``log(z)/dt`` when the loop has no continuous plant); a continuous loop's
+    pole is given the mode whose plant pole lies within 5 % of it.
+
+    Parameters
+    ----------
+    loop
+        The feedback loop.
+    zeta_max
+        Only the plant modes of :meth:`FeedbackLoop.modes` with damping up to this are
+        named.
+
+    Returns
+    -------
+    PoleMap
+        ``s``, ``z`` (sampled loops), per pole its mode name (``""`` for none), whether
+        that mode is aliased, and whether the pole is stable (``|z| < 1`` or
+        ``Re s < 0``).
+    """
     p = loop.closed_loop_poles()
     modes = {m.index: m for m in loop.modes(zeta_max=zeta_max)}
     if loop.dt:

@@ -262,7 +262,8 @@ def pole_image(
     total_delays: FloatArray,
 ) -> ComplexArray:
     """Sampled image of the continuous term ``R / (s - lam)`` (``R``: ``(ny, nu)``) at the
-    points ``z`` with the total delay of each output row (module docstring); shape
+    points ``z`` with the total delay of each output row (the modified z-transform
+    ``H(z)`` of the module docstring); shape
     ``(len(z), ny, nu)``. ``lam`` must be nonzero. Several terms at once: ``lam`` of shape
     ``(k,)`` and ``R`` of shape ``(k, ny, nu)`` give the sum of their images."""
     z = np.atleast_1d(np.asarray(z, dtype=complex))
