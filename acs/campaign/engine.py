@@ -72,8 +72,31 @@ def run_samples(
     workers: int | None = None,
     scheduler: str | None = None,
 ) -> None:
-    """Evaluate ``samples`` (``(index, parameter values)``) with ``task``, calling
-    ``on_row`` in the calling process as each completes (module docstring)."""
+    """Evaluate ``samples`` with ``task`` and hand each row to ``on_row`` as it completes.
+
+    In-process and in index order when neither ``workers`` nor ``scheduler`` is given,
+    else on Dask (imported only then), in completion order; ``on_row`` always runs in the
+    calling process. A sample that raises is a row with ``status = "error"``.
+
+    Parameters
+    ----------
+    task
+        The sample task: ``task(index, values)`` returns the row.
+    samples
+        ``(index, parameter values)`` pairs.
+    on_row
+        Called with each completed row (e.g. the store's ``append``).
+    workers
+        Start a ``distributed.LocalCluster`` of this many single-threaded worker processes
+        (closed at the end).
+    scheduler
+        Address of a running Dask scheduler to connect to instead.
+
+    Raises
+    ------
+    AcsInputError
+        The scheduler cannot be reached.
+    """
     todo = list(samples)
     if workers is None and scheduler is None:
         for k, v in todo:

@@ -71,7 +71,14 @@ class Evaluator:
         return tuple(r.id for r in self.requirements)
 
     def loop(self, values: Mapping[str, float]) -> FeedbackLoop:
-        """The design's loop on the plant of the sample ``values`` (module docstring)."""
+        """The design's feedback loop on the plant of the sample ``values``.
+
+        The perturbed spacecraft is relinearised with the design's reference, truncation
+        and hinge drives at the sample's hinge angles, its torque inputs and measured
+        attitude/rate scaled and rotated by the sample's actuator and sensor matrices,
+        and closed with the design's feedback compensator at the sample's ``delay_s`` and
+        ``star_tracker.latency_s`` (the design's loop delays otherwise).
+        """
         d, spec = self.design, self.design.spec
         moved = perturbed_spacecraft(self.sc, values)
         angles = dict(spec.plant.hinge_angles)

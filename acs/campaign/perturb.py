@@ -139,7 +139,10 @@ def physical_inertia(
     second_moment_scale: np.ndarray | None = None,
     rotation: np.ndarray | None = None,
 ) -> np.ndarray:
-    """``J`` perturbed through its second-moment matrix (module docstring).
+    """``J`` perturbed through its second-moment matrix ``Sigma = tr(J)/2 I - J``:
+    ``Sigma' = scale T Sigma T^T`` with ``T = R diag(sqrt(c))``, then
+    ``J' = tr(Sigma') I - Sigma'``, which stays physical for any positive factors (see the
+    module docstring).
 
     Parameters
     ----------
@@ -229,8 +232,9 @@ def _appendage(app: Appendage, v: Mapping[str, float]) -> Appendage:
 
 
 def perturbed_spacecraft(sc: Spacecraft, values: Mapping[str, float]) -> Spacecraft:
-    """``sc`` with the bus and appendage parameters of ``values`` applied (module docstring;
-    loop parameters are ignored here)."""
+    """``sc`` with the bus and appendage parameters of ``values`` applied (parameter names
+    in the module docstring; hinge, delay, actuator and sensor parameters are ignored
+    here)."""
     return replace(
         sc,
         bus=_bus(sc.bus, values),
