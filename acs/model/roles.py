@@ -87,7 +87,11 @@ class StateRoles:
 
 
 def state_roles(layout: Layout) -> StateRoles:
-    """Roles of the linear state vector of a model with this layout (module docstring)."""
+    """The role and owner of every state of the linear state vector of a model with this
+    layout, in state order: ``theta`` and ``omega`` (owners ``x, y, z``), then
+    ``(phi, phi_dot)`` per hinge and ``n`` modal coordinates then ``n`` modal rates per
+    appendage (owner the hinge or appendage name); built from the layout, never from the
+    state labels."""
     roles = [Role.ATTITUDE] * 3 + [Role.RATE] * 3
     owners = ["x", "y", "z"] * 2
     for h in layout.hinge_names:

@@ -141,7 +141,13 @@ def compare(
     tolerances: Mapping[str, Tolerance] | None = None,
     unstable: bool = False,
 ) -> Comparison:
-    """Compare flat values ``new`` against ``old`` (module docstring).
+    """Compare the flat values ``new`` of ``design`` against the baseline values ``old``.
+
+    A key regresses when it got worse by more than its tolerance
+    ``max(abs, rel * |old|)`` (after the :data:`CAPS`), improves when it got better by more;
+    keys only in ``old`` are missing (regressed when ``unstable``), keys only in ``new``
+    are new. The changes are sorted regressed, missing, improved, new (the rules are in
+    the module docstring).
 
     ``senses`` maps a key to ``"min"`` (larger is better, the default) or ``"max"``,
     ``quantities`` a key to its tolerance name (default: the key's last part);

@@ -361,10 +361,21 @@ def evaluate_loop_requirement(
     flexible: Mapping[float, Sequence[ModeStabilisation]] | None = None,
     over: Sequence[tuple[str, LoopAnalysis]] | None = None,
 ) -> RequirementResult:
-    """Evaluate a loop requirement (module docstring). ``flexible`` maps a frequency
+    """Evaluate the loop requirement ``r`` on ``analysis``: its value per loop (or per
+    flexible mode for ``flexible_attenuation_db``), the worst one binding, as the
+    quantities are defined in the module docstring; an unstable closed loop fails it.
+
+    ``flexible`` maps a frequency
     dispersion to the per-mode assessment at that dispersion (default: ``analysis.flexible``
     whatever its dispersion). ``over``: further (label, analysis) points — the hinge sweep
-    of an ``over = "hinge_angles"`` requirement — whose loops count as items too."""
+    of an ``over = "hinge_angles"`` requirement — whose loops count as items too.
+
+    Raises
+    ------
+    AcsInputError
+        ``r`` is not a loop requirement, or a flexible requirement has no flexible-mode
+        assessment.
+    """
     if r.quantity.context != "loop":
         raise AcsInputError(f"requirement {r.id!r}: {r.quantity.key} is not a loop requirement")
     if not analysis.stability.stable:

@@ -333,9 +333,29 @@ def review_design(
     progress: Progress | None = None,
     designed: ControllerDesign | None = None,
 ) -> DesignReview:
-    """Review ``spec`` on ``sc`` (module docstring). ``scenarios`` are the design's
-    verification scenarios, already read; ``progress(stage, fraction)`` is called as the
-    stages complete; ``designed``: ``design(spec, sc)`` already computed (not redone)."""
+    """Review the design ``spec`` on the spacecraft ``sc``: design it, analyse the loop on
+    the design plant and on the full linear model, sweep the hinge angle and the modal
+    dispersions, compare the linear and nonlinear step, fly the scenarios and evaluate
+    every requirement, as far as ``settings`` asks (the steps are listed in the module
+    docstring).
+
+    Parameters
+    ----------
+    spec, sc
+        The design and the spacecraft model.
+    scenarios
+        The design's verification scenarios, already read.
+    settings
+        What to run (default :class:`ReviewSettings`).
+    progress
+        ``progress(stage, fraction)``, called as the stages complete.
+    designed
+        ``design(spec, sc)`` already computed (not redone).
+
+    Returns
+    -------
+    DesignReview
+    """
     s = settings or ReviewSettings()
     say = progress or (lambda stage, fraction: None)
     timings: dict[str, float] = {}
