@@ -17,26 +17,6 @@ ROOT = Path(__file__).resolve().parents[1] / "acs"
 
 # (path relative to acs/, qualified name): placeholders still to write
 ALLOWLIST: set[tuple[str, str]] = {
-    ("analysis/locus.py", "pole_map"),
-    ("analysis/sampling.py", "pole_image"),
-    ("campaign/engine.py", "run_samples"),
-    ("campaign/evaluate.py", "Evaluator.loop"),
-    ("campaign/perturb.py", "physical_inertia"),
-    ("memo.py", "Memo"),
-    ("memo.py", "Memo.get"),
-    ("model/roles.py", "state_roles"),
-    ("review/baseline.py", "compare"),
-    ("review/requirements.py", "evaluate_loop_requirement"),
-    ("review/review.py", "review_design"),
-    ("verify/dynamics.py", "AugmentedLayout"),
-    ("verify/fused.py", "_chunk_function"),
-    ("verify/fused.py", "fly_fused"),
-    ("verify/fused.py", "fusable"),
-    ("verify/metrics.py", "compute_metrics"),
-    ("verify/metrics.py", "settling_time"),
-    ("verify/precedence.py", "flight_hardware"),
-    ("verify/scenario.py", "Scenario"),
-    ("verify/simulator.py", "_fly"),
 }
 
 _POINTER = re.compile(r"^\s*see the module docstring\.?\s*$", re.IGNORECASE)

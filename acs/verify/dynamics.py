@@ -31,7 +31,13 @@ from acs.sim.dynamics import PlantDynamics
 
 @dataclass(frozen=True, kw_only=True)
 class AugmentedLayout:
-    """Index bookkeeping of ``x_aug`` and ``w_aug`` (module docstring)."""
+    """Index bookkeeping of the augmented state ``x_aug = (x, phi_c)`` and input
+    ``w_aug = (T_bus (3), M_extra (nh), T_ext (3), F_ext (3), tau_motor (n_wheels),
+    phi_c_rate (nd))``: sizes ``nx``, ``nw`` and one slice property per block.
+
+    ``nx_plant`` is the plant's state size, ``nh`` its hinge count, ``n_wheels`` its wheel
+    count and ``drive_hinges`` the plant hinge index of each drive, in ``x_aug`` order.
+    """
 
     nx_plant: int
     nh: int

@@ -56,7 +56,10 @@ _CHUNKS: Memo[ca.Function] = Memo("verify.fused_chunks", maxsize=16)
 
 
 def fusable(controller: object, sens: SensorModel, integ: object, lat_idx: object) -> bool:
-    """Whether :func:`fly_fused` can run this configuration (module docstring)."""
+    """Whether :func:`fly_fused` can run this configuration: an interval (ETD) integrator,
+    a :class:`~acs.hardware.controller.LinearController` with the stock ``step`` and
+    ``step_vector``, no encoder quantisation, and star-tracker latencies within
+    :data:`MAX_HISTORY` integrator steps."""
     if not isinstance(integ, IntervalIntegrator):
         return False
     if not isinstance(controller, LinearController):
@@ -150,8 +153,14 @@ def fly_fused(
     progress: Callable[[float], None] | None,
     fail: Callable[..., Exception],
 ) -> RunRecord:
-    """The sample loop of :func:`acs.verify.simulator._fly`, fused (module docstring).
-    ``fail(message, t=..., x=...)`` builds the simulator's failure exception."""
+    """The sample loop of :func:`acs.verify.simulator._fly` for a linear controller, run
+    :data:`CHUNK` samples per call of one casadi ``Function`` (sensors, controller,
+    allocation, ETD interval), with the per-sample checks done by numpy between chunks;
+    a relinearisation inside a chunk restarts it from that sample.
+
+    ``fail(message, t=..., x=...)`` builds the simulator's failure exception. Returns the
+    same :class:`RunRecord` as the per-sample loop.
+    """
 
     PL, AL = plant.layout, cl.layout
     t, ref = sched.t, sched.ref
@@ -426,7 +435,11 @@ def _front(PL, AL, S, P, actuators, has_st, gy, has_enc, plant, n_prev, n_steps,
 
 
 def _chunk_function(key, front, integ, S, P, n_steps, ctrl_mats, R):  # noqa: ANN001, ANN202
-    """:data:`CHUNK` samples of ``front`` + the ETD interval, unrolled (module docstring)."""
+    """The casadi ``Function`` of :data:`CHUNK` samples, unrolled: per sample ``front``
+    (sensors, controller, allocation), the ETD interval and the quaternion normalisation;
+    inputs the carried state, the chunk's per-sample inputs, the ETD and controller
+    matrices; outputs the final state and the per-sample records. Compiled to C when the
+    integrator is."""
     nx = S.sizes["x"]
     interval = integ.interval_function(compiled_form=integ.compiled)
     s0 = ca.MX.sym("s0", S.n)

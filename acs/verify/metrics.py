@@ -67,9 +67,9 @@ def pointing_stats(t: FloatArray, e: FloatArray, start: float, rpe_window: float
 
 def settling_time(t: FloatArray, error: FloatArray, band: float, start: float) -> float | None:
     """Time from ``start`` until the norm of ``error`` (n, 3) enters ``band`` (rad) and
-    stays in it to the last sample (module docstring): ``t[k + 1] - start`` with ``k`` the
-    last sample at ``t >= start`` outside the band; ``0.0`` if none is; ``None`` if the last
-    sample is outside."""
+    stays in it to the last sample (the rule of the module docstring): ``t[k + 1] - start``
+    with ``k`` the last sample at ``t >= start`` outside the band; ``0.0`` if none is;
+    ``None`` if the last sample is outside."""
     norm = np.linalg.norm(error, axis=1)
     outside = (t >= start - 1e-9) & (norm > band)
     if not np.any(outside):
@@ -84,8 +84,8 @@ def step_response(
     t: FloatArray, e_final: FloatArray, *, angle: float, axis: FloatArray, start: float
 ) -> tuple[float | None, float | None, float | None]:
     """``(overshoot, rise_time, peak_time)`` of the response ``y = angle + e_final . axis``
-    on the samples ``t >= start`` (module docstring; overshoot a fraction of ``angle``;
-    all ``None`` when the run ends before ``start``)."""
+    on the samples ``t >= start``, as ``stepinfo`` (see the module docstring; overshoot a
+    fraction of ``angle``; all ``None`` when the run ends before ``start``)."""
     sel = t >= start - 1e-9
     ts = t[sel]
     if ts.size == 0:
@@ -128,8 +128,13 @@ def compute_metrics(
     momentum_saturated: FloatArray,
     drive_saturated: FloatArray,
 ) -> Metrics:
-    """The :class:`Metrics` of a run (module docstring). ``theta`` (n, 3): tracking error;
-    ``target_error`` (n, 3): error to the final target ``rotvec(q_f^-1 q)``."""
+    """The :class:`Metrics` of a run from its sampled time series: settling and tracking
+    settling times, step response (overshoot, rise and peak time), APE/RPE/RMS pointing
+    statistics, torque, wheel and drive peaks and saturation times (definitions in the
+    module docstring).
+
+    ``theta`` (n, 3): tracking error; ``target_error`` (n, 3): error to the final target
+    ``rotvec(q_f^-1 q)``."""
     band: float | None
     if settings.settle_band is not None:
         band = settings.settle_band

@@ -36,7 +36,9 @@ class FlightHardware:
 
 
 def flight_hardware(spec: DesignSpec, scenario: Scenario) -> FlightHardware:
-    """Actuators, sensors and delay to fly ``scenario`` with ``spec`` (module docstring)."""
+    """Actuators, sensors and delay to fly ``scenario`` with ``spec``: the design's
+    actuators and sensors (the scenario's where the design has none), the scenario's delay
+    when it states one, else the design's."""
     return FlightHardware(
         actuators=spec.actuators or scenario.actuators,
         sensors=spec.sensors or scenario.sensors,

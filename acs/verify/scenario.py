@@ -125,8 +125,19 @@ class PDSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class Scenario:
-    """One verification scenario (module docstring). ``delay`` is the computational delay as
-    a fraction of the sample period, in [0, 1]; ``None``: from the design (or 0)."""
+    """One verification scenario: duration (s), attitude reference, hinge profiles,
+    disturbances, initial conditions, noise seed, optional hardware and PD controller, and
+    the integrator, metric and check settings.
+
+    ``delay`` is the computational delay as a fraction of the sample period, in [0, 1];
+    ``None``: from the design (or 0).
+
+    Raises
+    ------
+    AcsInputError
+        Invalid content (e.g. ``duration`` not > 0, ``delay`` outside [0, 1], two profiles
+        for one hinge), naming :attr:`source`.
+    """
 
     name: str
     duration: float

@@ -415,7 +415,9 @@ def _fly(
     meas_names: tuple[str, ...],
     progress: Callable[[float], None] | None,
 ) -> RunRecord:
-    """The sample loop (module docstring): measure, control, actuate, integrate."""
+    """The per-sample loop of a closed-loop run: at each sample measure (sensor models),
+    step the controller, allocate and limit the actuator commands, then integrate the
+    plant over the sample with the held inputs; returns the recorded time series."""
     PL, AL = plant.layout, cl.layout
     t, ref = sched.t, sched.ref
     n = t.size - 1
