@@ -15,9 +15,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1] / "acs"
 
-# (path relative to acs/, qualified name): placeholders still to write
-ALLOWLIST: set[tuple[str, str]] = {
-}
+# (path relative to acs/, qualified name): placeholders still to write (none left; a new
+# entry needs the comment "still to write")
+ALLOWLIST: set[tuple[str, str]] = set()
 
 _POINTER = re.compile(r"^\s*see the module docstring\.?\s*$", re.IGNORECASE)
 
