@@ -53,7 +53,10 @@ _CHUNKS: Memo[ca.Function] = Memo("verify.fused_chunks", maxsize=16)
 
 
 def fusable(controller: object, sens: SensorModel, integ: object, lat_idx: object) -> bool:
-    """Whether :func:`fly_fused` can run this configuration (module docstring)."""
+    """Whether :func:`fly_fused` can run this configuration: an interval (ETD) integrator,
+    a :class:`~acs.hardware.controller.LinearController` with the stock ``step`` and
+    ``step_vector``, no encoder quantisation, and star-tracker latencies within
+    :data:`MAX_HISTORY` integrator steps."""
     if not isinstance(integ, IntervalIntegrator):
         return False
     if not isinstance(controller, LinearController):
@@ -490,7 +493,11 @@ def _front(PL, AL, S, P, actuators, has_st, gy, has_enc, plant, n_prev, n_steps,
 
 
 def _chunk_function(key, front, integ, S, P, n_steps, ctrl_mats, R):  # noqa: ANN001, ANN202
-    """:data:`CHUNK` samples of ``front`` + the ETD interval, unrolled (module docstring)."""
+    """The casadi ``Function`` of :data:`CHUNK` samples, unrolled: per sample ``front``
+    (sensors, controller, allocation), the ETD interval and the quaternion normalisation;
+    inputs the carried state, the chunk's per-sample inputs, the ETD and controller
+    matrices; outputs the final state and the per-sample records. Compiled to C when the
+    integrator is."""
     nx = S.sizes["x"]
     interval = integ.interval_function(compiled_form=integ.compiled)
     s0 = ca.MX.sym("s0", S.n)
