@@ -1,7 +1,8 @@
 """The campaign's fast path against the general one it replaces.
 
 Oracle of :func:`acs.campaign.relin.fast_linear_model`:
-:func:`acs.model.truncated_model.linear_model` (casadi Jacobians of the nonlinear model, a Newton trim) on the same perturbed spacecraft.
+:func:`acs.model.truncated_model.linear_model` (casadi Jacobians of the nonlinear
+model, a Newton trim) on the same perturbed spacecraft.
 Oracle of the fast analysis (:mod:`acs.campaign.margins`): the full :func:`analyse_loop`
 path of ``Evaluator(analysis="full")``, which also relinearises with casadi.
 """
