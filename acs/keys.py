@@ -17,7 +17,7 @@ def content_key(value: Any) -> Hashable:
 
     Handles ``None``, numbers (floats by their exact bits), strings, bytes, enums, numpy
     arrays (dtype, shape and bytes), dataclass instances (field by field), mappings and
-    lists/tuples, recursively; the type name is part of the key.
+    lists/tuples, recursively; a type tag is part of the key.
 
     Raises
     ------

@@ -316,7 +316,7 @@ class ModalResponse:
             rigid_tol=tol_s,
             **common,  # type: ignore[arg-type]
         )
-        # Self-check against the backward-stable Schur-form solve (module docstring).
+        # Self-check against the backward-stable Schur-form solve (see the module docstring).
         exact: DirectEvaluator | SchurEvaluator
         if n <= DIRECT_MAX_STATES:
             exact = DirectEvaluator(*balance_system(A, B, C)[:3])

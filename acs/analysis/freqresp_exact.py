@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 ComplexArray = NDArray[np.complex128]
 
-#: ``c`` of the rigid-body tolerance ``c sqrt(eps) ||A_bal||_1`` (module docstring).
+#: ``c`` of the rigid-body tolerance ``c sqrt(eps) ||A_bal||_1`` (see the module docstring).
 RIGID_C = 10.0
 
 #: Points of the trapezoid rule on each residue contour; radius 0.4 of the distance to the

@@ -38,9 +38,11 @@ class Loss(enum.Enum):
 class ModeLoss:
     """One mode the PBH test finds uncontrollable or unobservable (``kind``).
 
-    ``eigenvalue`` of ``A`` (rad/s, continuous), its frequency ``freq_hz`` and damping
-    ``zeta``, whether it is asymptotically ``stable``, the PBH ``measure`` and the dominant
-    ``states`` of the null vector (entries above 30 % of the largest, module docstring).
+    ``eigenvalue`` of the tested matrix (a discrete one when :func:`pbh_losses` is given
+    ``dt``; continuous for the losses :func:`sampled_losses` adds), its frequency
+    ``freq_hz`` and damping ``zeta``, whether it is asymptotically ``stable``, the PBH
+    ``measure`` and the dominant ``states`` of the null vector (entries above 30 % of the
+    largest; see the module docstring).
     """
 
     kind: Loss

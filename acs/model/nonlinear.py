@@ -337,7 +337,7 @@ class NonlinearPlant:
             CS = C @ S
             f += inv.mass * p + CS
             # Local speeds of the appendage frame: v_P = C^T (v + omega x p),
-            # omega_a = C^T omega + e_hat phi_dot; T_k = 1/2 w^T M_loc w (module docstring).
+            # omega_a = C^T omega + e_hat phi_dot; T_k = 1/2 w^T M_loc w (see the module docstring).
             # Contributions to M_rr in (omega, phi_dot, eta_dot):
             px = skew_ca(p)
             # omega-omega: inertia about the bus CoM: C I C^T + m K(p,p) + cross terms.
