@@ -74,7 +74,7 @@ def run_samples(
 ) -> None:
     """Evaluate ``samples`` with ``task`` and hand each row to ``on_row`` as it completes.
 
-    In-process and in index order when neither ``workers`` nor ``scheduler`` is given,
+    In-process and in the order given when neither ``workers`` nor ``scheduler`` is given,
     else on Dask (imported only then), in completion order; ``on_row`` always runs in the
     calling process. A sample that raises is a row with ``status = "error"``.
 

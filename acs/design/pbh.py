@@ -41,8 +41,8 @@ class ModeLoss:
     ``eigenvalue`` of the tested matrix (a discrete one when :func:`pbh_losses` is given
     ``dt``; continuous for the losses :func:`sampled_losses` adds), its frequency
     ``freq_hz`` and damping ``zeta``, whether it is asymptotically ``stable``, the PBH
-    ``measure`` and the dominant ``states`` of the null vector (entries above 30 % of the
-    largest; see the module docstring).
+    ``measure`` and the dominant ``states`` of the null vector (at most 6 entries above
+    30 % of the largest; see the module docstring).
     """
 
     kind: Loss
