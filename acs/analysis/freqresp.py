@@ -331,8 +331,9 @@ class ModalResponse:
         check_tol: float,
     ) -> ModalResponse:
         """Self-check of the modal sum against the backward-stable Schur-form (or direct)
-        solve (module docstring): ``self`` with its error when within ``check_tol``, else the
-        accurate evaluator with contour-refined poles and residues."""
+        solve at check points near the poles (:func:`check_points`): ``self`` with its
+        error when within ``check_tol``, else the accurate evaluator with contour-refined
+        poles and residues."""
         ev, n, dt, tol_s, D = self, A.shape[0], self.dt, self.rigid_tol, self.D
         ins, outs = self.input_labels, self.output_labels
         exact: DirectEvaluator | SchurEvaluator
