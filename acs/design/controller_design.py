@@ -383,7 +383,9 @@ def _explicit_chains(c: PdNotchSpec, dt: float) -> tuple[FilterChain, FilterChai
 
 
 def _design_pd(spec: DesignSpec, c: PdNotchSpec, plant: DesignPlant) -> PdNotchDetails:
-    """The PD + notch design steps (module docstring)."""
+    """Design a PD + roll-off + notch controller: the explicit filter chains, the gains,
+    the automatic notches alternated with the gains until the bandwidth settles, then
+    the compensator and its rigid-body margins per axis."""
     dt, delay = spec.sampling.dt, spec.sampling.delay
     J = plant.J
     J_dec = J if c.decoupling is Decoupling.INERTIA else np.diag(np.diag(J))

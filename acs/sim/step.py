@@ -57,8 +57,9 @@ def default_step(
     drift: float = DEFAULT_DRIFT,
     hinge_angles: dict[str, float] | None = None,
 ) -> float:
-    """The ETDRK4 step (s) for a relative energy drift ``drift`` over 200 s of free motion
-    (module docstring), at most :data:`MAX_STEP`."""
+    """The ETDRK4 step (s) for a relative energy drift ``drift`` over 200 s of free motion,
+    at most :data:`MAX_STEP`: ``(SAFETY drift / DRIFT_CONSTANT)^(1/4) / w_max`` with
+    ``w_max`` the highest kept mode's angular frequency (rad/s) at ``hinge_angles``."""
     w = highest_mode(plant, hinge_angles)
     if w <= 0.0:
         return MAX_STEP

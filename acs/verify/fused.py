@@ -299,8 +299,10 @@ class _Call:
 
 
 def _run_chunks(s, Pm, consts, fz: _Fused, sched: Schedule, setup: LoopSetup, fail):  # noqa: ANN001, ANN202
-    """Call the chunk function until the end of the run, checking each chunk in numpy
-    (module docstring); the per-sample outputs ``(n + 1, O.n)``."""
+    """Call the chunk function chunk by chunk to the end of the run; between chunks, numpy
+    checks what the per-sample loop checks at every sample (an invalid command, the
+    relinearisation policy, a non-finite state, the rate limit) and a relinearisation
+    restarts the chunk there. Returns the per-sample outputs ``(n + 1, O.n)``."""
     integ, settings, progress = setup.integ, setup.settings, setup.progress
     PL, S, O = setup.plant.layout, fz.S, fz.O
     t = sched.t

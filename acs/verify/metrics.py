@@ -111,8 +111,8 @@ def _saturation(t: FloatArray, flags: FloatArray, dt: float) -> tuple[float, flo
 
 @dataclass(frozen=True, kw_only=True)
 class Manoeuvre:
-    """The manoeuvre of a run (module docstring): angle ``A`` (rad), unit ``axis`` (``None``
-    without one), ``start`` ``t0`` and ``end`` (s)."""
+    """The commanded manoeuvre of a run, for the step-response metrics: its angle ``A``
+    (rad), unit ``axis`` (``None`` without one), ``start`` ``t0`` and ``end`` (s)."""
 
     angle: float
     axis: FloatArray | None

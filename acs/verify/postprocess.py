@@ -106,7 +106,9 @@ def build_result(
     controller_name: str,
     info: dict[str, object],
 ) -> SimulationResult:
-    """The :class:`SimulationResult` of the recorded run ``rec`` (module docstring)."""
+    """The :class:`SimulationResult` of the recorded run ``rec``: its columns (attitude,
+    hinges, modal coordinates, pointing nodes with the elastic rotation, wheels, torques),
+    then its metrics, events and requirement checks."""
     cols = _Columns(rec.t)
     att = _attitude_columns(cols, rec, plant, scenario)
     # Plant inputs in effect at the samples (drive torques, net wheel torques).

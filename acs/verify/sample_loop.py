@@ -147,7 +147,8 @@ class _Step:
 
 
 def fly_per_sample(x: FloatArray, sched: Schedule, setup: LoopSetup) -> RunRecord:
-    """The sample loop (module docstring) from the augmented state ``x``."""
+    """Fly the run sample by sample from the augmented state ``x``: measure, step the
+    controller, actuate, integrate one interval; returns the recorded run."""
     t = sched.t
     n = t.size - 1
     dt = float(t[1] - t[0]) if n else 0.0
