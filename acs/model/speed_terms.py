@@ -170,85 +170,23 @@ def speed_terms(
     nu = u.shape[0]
     omega, s_dot = u[0:3], u[3:]
     # Pass 1: local speeds at v = 0 and the first-moment rate b = B u.
-    loc = []
+    loc = [_local_speeds(st, ih, sl, omega, s_dot) for st, ih, sl in parts]
     b = ca.SX.zeros(3, 1)
-    for st, ih, sl in parts:
-        k, C = st.k, st.C
-        CT = C.T
-        w_a = ca.mtimes(CT, omega)
-        phid = None
-        if ih is not None:
-            phid = s_dot[ih]
-            w_a = w_a + _dm(k.e_hat) * phid
-        v0 = ca.mtimes(CT, ca.cross(omega, _dm(k.p)))
-        qd = s_dot[sl] if k.n else None
-        Ptqd = _mv(k.P_t, qd) if k.n else ca.SX.zeros(3, 1)
-        L0v = k.mass * v0 + ca.cross(w_a, st.S) + Ptqd
-        if exact:
-            b += ca.mtimes(C, L0v)
-        loc.append((CT, w_a, phid, v0, qd, Ptqd, L0v))
+    if exact:
+        for (st, _, _), sp in zip(parts, loc, strict=True):
+            b += ca.mtimes(st.C, sp.L0v)
     v_star = -b / m_tot if exact else None
     # Pass 2: momenta, dT/ds and the local (dM/dt) u vectors.
     dTds = ca.SX.zeros(nu - 3, 1)
     p_w = ca.mtimes(_dm(J_bus), omega)
     ells = []
     z_v = ca.SX.zeros(3, 1)
-    for (st, ih, sl), (CT, w_a, phid, v0, qd, Ptqd, L0v) in zip(parts, loc, strict=True):
-        k, C, S, I, H = st.k, st.C, st.S, st.I, st.H
+    for (st, ih, sl), sp in zip(parts, loc, strict=True):
+        dp, ell = _momentum_and_rates(st, ih, sl, sp, v_star, dTds)
+        p_w += dp
         if exact:
-            dv = ca.mtimes(CT, v_star)
-            v_t = v0 + dv
-            Lv = L0v + k.mass * dv
-        else:
-            v_t, Lv = v0, L0v
-        if k.n:
-            if st.HT_q is not None:
-                Hqd = _mv(k.P_r, qd) + ca.vertcat(*[ca.dot(t, qd) for t in st.HT_q])
-            else:
-                Hqd = _mv(k.P_r, qd)
-        else:
-            Hqd = ca.SX.zeros(3, 1)
-        Lw = ca.cross(S, v_t) + ca.mtimes(I, w_a) + Hqd
-        p_w += ca.cross(_dm(k.p), ca.mtimes(C, Lv)) + ca.mtimes(C, Lw)
-        # dT/ds
-        if ih is not None:
-            dTds[ih] += -ca.dot(_dm(k.e_hat), ca.cross(v_t, Lv) + ca.cross(w_a, Lw))
-        ell_v = ca.SX.zeros(3, 1)
-        ell_w = ca.SX.zeros(3, 1)
-        ell_q = ca.SX.zeros(k.n, 1) if k.n else None
-        if k.n:
-            g = ca.mtimes(_dm(k.P_t).T, ca.cross(v_t, w_a))
-            if k.Z is not None:
-                ww = {(a, c): w_a[a] * w_a[c] for a, c in PAIRS}
-                r = [_mv(h, qd) for h in k.H1]  # H1_a q_dot
-                rT = [-x for x in r] if k.H1_antisym else [_mv(h, qd) for h in k.H1_T]
-                for a, c in PAIRS:
-                    f = 1.0 if a == c else 2.0
-                    g += (0.5 * f * ww[a, c]) * _dm(k.I1[a, c]) + (f * ww[a, c]) * st.z[a, c]
-                for a in range(3):
-                    g += w_a[a] * r[a]
-                # N_dot w: S_dot = P_t q_dot, I_dot, H_dot.
-                Id = _sym3(
-                    {ab: ca.dot(_dm(k.I1[ab]), qd) + 2.0 * ca.dot(qd, st.z[ab]) for ab in PAIRS}
-                )
-                ell_w += ca.mtimes(Id, w_a)
-                if not k.H1_antisym:
-                    ell_w += ca.vertcat(*[ca.dot(qd, x) for x in r])
-                ell_q += w_a[0] * rT[0] + w_a[1] * rT[1] + w_a[2] * rT[2]
-            dTds[sl] += g
-            ell_v += -ca.cross(Ptqd, w_a)
-            ell_w += ca.cross(Ptqd, v_t)
-        if ih is not None:
-            eh = _dm(k.e_hat)
-            dv_l = -phid * ca.cross(eh, v_t)
-            dw_l = -phid * ca.cross(eh, w_a)
-            ell_v += phid * ca.cross(eh, Lv) + k.mass * dv_l + ca.cross(dw_l, S)
-            ell_w += phid * ca.cross(eh, Lw) + ca.cross(S, dv_l) + ca.mtimes(I, dw_l)
-            if k.n:
-                ell_q += ca.mtimes(_dm(k.P_t).T, dv_l) + ca.mtimes(H.T, dw_l)
-        if exact:
-            z_v += ca.mtimes(C, ell_v)
-        ells.append([ell_v, ell_w, ell_q])
+            z_v += ca.mtimes(st.C, ell[0])
+        ells.append(ell)
     # Pass 3: fold the v row back (exact form) and project with G^T.
     Mdu = ca.SX.zeros(nu, 1)
     for (st, ih, sl), (ell_v, ell_w, ell_q) in zip(parts, ells, strict=True):
@@ -266,6 +204,104 @@ def speed_terms(
             Mdu[3 + sl.start : 3 + sl.stop] += ell_q
     h = ca.vertcat(-ca.cross(omega, p_w), dTds) - Mdu
     return p_w, h
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Speeds:
+    """One appendage's local speeds at ``v = 0``: ``C^T``, its angular rate ``w_a``, the
+    hinge rate ``phid`` (or ``None``), the interface speed ``v0``, the modal rates ``qd``,
+    ``P_t q_dot`` and the linear momentum ``L0v`` at ``v = 0``."""
+
+    CT: ca.SX
+    w_a: ca.SX
+    phid: ca.SX | None
+    v0: ca.SX
+    qd: ca.SX | None
+    Ptqd: ca.SX
+    L0v: ca.SX
+
+
+def _local_speeds(
+    st: AppendageState, ih: int | None, sl: slice, omega: ca.SX, s_dot: ca.SX
+) -> _Speeds:
+    """Pass 1 of :func:`speed_terms` for one appendage."""
+    k, C = st.k, st.C
+    CT = C.T
+    w_a = ca.mtimes(CT, omega)
+    phid = None
+    if ih is not None:
+        phid = s_dot[ih]
+        w_a = w_a + _dm(k.e_hat) * phid
+    v0 = ca.mtimes(CT, ca.cross(omega, _dm(k.p)))
+    qd = s_dot[sl] if k.n else None
+    Ptqd = _mv(k.P_t, qd) if k.n else ca.SX.zeros(3, 1)
+    L0v = k.mass * v0 + ca.cross(w_a, st.S) + Ptqd
+    return _Speeds(CT=CT, w_a=w_a, phid=phid, v0=v0, qd=qd, Ptqd=Ptqd, L0v=L0v)
+
+
+def _momentum_and_rates(
+    st: AppendageState,
+    ih: int | None,
+    sl: slice,
+    sp: _Speeds,
+    v_star: ca.SX | None,
+    dTds: ca.SX,
+) -> tuple[ca.SX, list[ca.SX | None]]:
+    """Pass 2 of :func:`speed_terms` for one appendage: its attitude momentum, its ``dT/ds``
+    rows (added into ``dTds`` in place) and its local ``(dM/dt) u`` vectors
+    ``[ell_v, ell_w, ell_q]`` (``ell_q`` ``None`` without modes)."""
+    k, C, S, I, H = st.k, st.C, st.S, st.I, st.H
+    w_a, phid, qd, Ptqd = sp.w_a, sp.phid, sp.qd, sp.Ptqd
+    if v_star is not None:  # the exact form: the bus translates
+        dv = ca.mtimes(sp.CT, v_star)
+        v_t = sp.v0 + dv
+        Lv = sp.L0v + k.mass * dv
+    else:
+        v_t, Lv = sp.v0, sp.L0v
+    if k.n:
+        if st.HT_q is not None:
+            Hqd = _mv(k.P_r, qd) + ca.vertcat(*[ca.dot(t, qd) for t in st.HT_q])
+        else:
+            Hqd = _mv(k.P_r, qd)
+    else:
+        Hqd = ca.SX.zeros(3, 1)
+    Lw = ca.cross(S, v_t) + ca.mtimes(I, w_a) + Hqd
+    dp = ca.cross(_dm(k.p), ca.mtimes(C, Lv)) + ca.mtimes(C, Lw)
+    # dT/ds
+    if ih is not None:
+        dTds[ih] += -ca.dot(_dm(k.e_hat), ca.cross(v_t, Lv) + ca.cross(w_a, Lw))
+    ell_v = ca.SX.zeros(3, 1)
+    ell_w = ca.SX.zeros(3, 1)
+    ell_q = ca.SX.zeros(k.n, 1) if k.n else None
+    if k.n:
+        g = ca.mtimes(_dm(k.P_t).T, ca.cross(v_t, w_a))
+        if k.Z is not None:
+            ww = {(a, c): w_a[a] * w_a[c] for a, c in PAIRS}
+            r = [_mv(h, qd) for h in k.H1]  # H1_a q_dot
+            rT = [-x for x in r] if k.H1_antisym else [_mv(h, qd) for h in k.H1_T]
+            for a, c in PAIRS:
+                f = 1.0 if a == c else 2.0
+                g += (0.5 * f * ww[a, c]) * _dm(k.I1[a, c]) + (f * ww[a, c]) * st.z[a, c]
+            for a in range(3):
+                g += w_a[a] * r[a]
+            # N_dot w: S_dot = P_t q_dot, I_dot, H_dot.
+            Id = _sym3({ab: ca.dot(_dm(k.I1[ab]), qd) + 2.0 * ca.dot(qd, st.z[ab]) for ab in PAIRS})
+            ell_w += ca.mtimes(Id, w_a)
+            if not k.H1_antisym:
+                ell_w += ca.vertcat(*[ca.dot(qd, x) for x in r])
+            ell_q += w_a[0] * rT[0] + w_a[1] * rT[1] + w_a[2] * rT[2]
+        dTds[sl] += g
+        ell_v += -ca.cross(Ptqd, w_a)
+        ell_w += ca.cross(Ptqd, v_t)
+    if ih is not None:
+        eh = _dm(k.e_hat)
+        dv_l = -phid * ca.cross(eh, v_t)
+        dw_l = -phid * ca.cross(eh, w_a)
+        ell_v += phid * ca.cross(eh, Lv) + k.mass * dv_l + ca.cross(dw_l, S)
+        ell_w += phid * ca.cross(eh, Lw) + ca.cross(S, dv_l) + ca.mtimes(I, dw_l)
+        if k.n:
+            ell_q += ca.mtimes(_dm(k.P_t).T, dv_l) + ca.mtimes(H.T, dw_l)
+    return dp, [ell_v, ell_w, ell_q]
 
 
 def external_force_shape_load(
