@@ -41,6 +41,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import NDArray
 
+from acs.analysis.channels import select_channels
 from acs.analysis.freqresp_exact import (
     DIRECT_MAX_STATES,
     DirectEvaluator,
@@ -110,45 +111,6 @@ class PlantMode:
     @property
     def folded_hz(self) -> float:
         return self.folded_omega / (2.0 * np.pi)
-
-
-def select_channels(
-    sys: ct.StateSpace, inputs: tuple[str, ...] | None, outputs: tuple[str, ...] | None
-) -> ct.StateSpace:
-    """The subsystem from the named ``inputs`` to the named ``outputs`` (names kept).
-
-    Raises
-    ------
-    AcsInputError
-        A name is not a signal of ``sys`` (the message lists the available ones).
-    """
-    iu = _indices(sys.input_labels, inputs, "input", sys.name)
-    iy = _indices(sys.output_labels, outputs, "output", sys.name)
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
-    return ct.ss(
-        A,
-        B[:, iu],
-        C[iy, :],
-        D[np.ix_(iy, iu)],
-        sys.dt,
-        states=list(sys.state_labels) if sys.nstates else None,
-        inputs=[sys.input_labels[i] for i in iu],
-        outputs=[sys.output_labels[i] for i in iy],
-        name=sys.name,
-    )
-
-
-def _indices(
-    labels: list[str], names: tuple[str, ...] | None, kind: str, sysname: str
-) -> list[int]:
-    if names is None:
-        return list(range(len(labels)))
-    idx = []
-    for n in names:
-        if n not in labels:
-            raise AcsInputError(f"system {sysname!r} has no {kind} {n!r}; {kind}s: {labels}")
-        idx.append(labels.index(n))
-    return idx
 
 
 class ModalResponse:

@@ -53,7 +53,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from acs.analysis.freqresp import ATTITUDES, TORQUES, _indices
+from acs.analysis.channels import _indices
+from acs.analysis.freqresp import ATTITUDES, TORQUES
 from acs.errors import AcsInputError
 
 if TYPE_CHECKING:
