@@ -99,7 +99,8 @@ class Engine:
     :meth:`start` starts the local cluster (or connects) in a background thread, so that
     the workers spawn and import while the caller reads the files and designs; every
     :meth:`run` then shares that cluster, and the evaluator is sent to the workers once
-    (module docstring). Use as a context manager (:meth:`close` shuts a local cluster).
+    (not rebuilt per worker). Use as a context manager (:meth:`close` shuts a local
+    cluster).
     """
 
     def __init__(self, *, workers: int | None = None, scheduler: str | None = None) -> None:

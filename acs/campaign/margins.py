@@ -96,9 +96,11 @@ def campaign_analysis(
     flexible: object | None = None,
     grid: GridSpec = CAMPAIGN_GRID,
 ) -> LoopAnalysis:
-    """The analysis of ``loop`` the loop ``requirements`` read (module docstring);
-    ``flexible``: the :class:`acs.analysis.ModeUncertainty` of the flexible-mode
-    assessment (None: none)."""
+    """The analysis of ``loop`` that the loop ``requirements`` read, and nothing more:
+    stability always, the classical and disk margins at the plant input when a requirement
+    asks for them, the flexible-mode assessment when one is evaluated (the full
+    :func:`~acs.analysis.analyse_loop` when a requirement needs more). ``flexible``: the
+    :class:`acs.analysis.ModeUncertainty` of the flexible-mode assessment (None: none)."""
     if needs_full(requirements):
         return analyse_loop(
             loop,

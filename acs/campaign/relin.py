@@ -50,7 +50,8 @@ class _Structure:
 
 
 def fast_applies(reference: Reference, static_correction: bool) -> bool:
-    """Whether :func:`fast_linear_model` uses the closed-form trim (module docstring)."""
+    """Whether :func:`fast_linear_model` uses the closed-form trim: about inertial hold
+    without the static correction of dropped modes."""
     return reference is Reference.INERTIAL and not static_correction
 
 
@@ -63,8 +64,9 @@ def fast_linear_model(
     static_correction: bool = False,
     name: str | None = None,
 ) -> LinearModel:
-    """:func:`acs.model.truncated_model.linear_model` of ``sc`` (exact formulation), without casadi
-    about inertial hold (module docstring), through it otherwise."""
+    """:func:`acs.model.truncated_model.linear_model` of ``sc`` (exact formulation): about
+    inertial hold from the closed-form trim and the analytic second-order form, without
+    building the casadi model; through ``linear_model`` otherwise."""
     if not fast_applies(reference, static_correction):
         return linear_model(
             sc,

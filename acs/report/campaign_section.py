@@ -85,7 +85,10 @@ STAT_HEAD = ["requirement", "limit", "min", "mean", "max", "std", "failing",
 
 
 def campaign_section(results: Path, *, fig_prefix: str = "campaign") -> CampaignSection:
-    """The section of the campaign whose results are in ``results`` (module docstring)."""
+    """The report section of the campaign whose results are in the folder ``results``: the
+    statistics table, per requirement the empirical CDF with its requirement line and the
+    scatter against its most influential parameters, the worst samples and the
+    worst-case search."""
     results = Path(results)
     header = _read_json(results / HEADER)
     summary = _read_json(results / "summary.json")
