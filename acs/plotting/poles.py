@@ -7,9 +7,13 @@ versus natural frequency (Hz), where flexible modes are named and aliased ones m
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.text import Text
+from numpy.typing import NDArray
 
 from acs.analysis.locus import PoleMap, RootLocus
 from acs.plotting._common import new_figure
@@ -52,10 +56,31 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
     a, b = fig.subplots(1, 2)
     s = pm.s
     ok = np.isfinite(s)
-    st = pm.stable & ok
-    bad = ~pm.stable & ok
-    flex = np.array([bool(m) for m in pm.mode]) & ok
-    al = np.array(pm.aliased) & ok
+    kinds = _PoleKinds(
+        stable=pm.stable & ok,
+        unstable=~pm.stable & ok,
+        flexible=np.array([bool(m) for m in pm.mode]) & ok,
+        aliased=np.array(pm.aliased) & ok,
+    )
+    _s_plane(a, pm, kinds)
+    labels = _damping_plane(b, pm, kinds, ok, max_labels)
+    declutter(fig, labels)
+    return fig
+
+
+@dataclass(frozen=True, kw_only=True)
+class _PoleKinds:
+    """Boolean masks over a pole map's poles (finite ones only)."""
+
+    stable: NDArray[np.bool_]
+    unstable: NDArray[np.bool_]
+    flexible: NDArray[np.bool_]
+    aliased: NDArray[np.bool_]
+
+
+def _s_plane(a: Axes, pm: PoleMap, k: _PoleKinds) -> None:
+    """The poles in the s plane (``log(z)/dt`` for a sampled loop), by kind."""
+    s, st, flex, al, bad = pm.s, k.stable, k.flexible, k.aliased, k.unstable
     a.plot(s[st & ~flex].real, s[st & ~flex].imag, "x", color="C0", ms=6, label="stable pole")
     a.plot(
         s[st & flex].real,
@@ -73,8 +98,16 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
     _s_axes(a, s)
     a.set_title(f"{pm.name}: closed-loop poles, s plane" + (" (log(z)/dt)" if pm.dt else ""))
     a.legend(fontsize=6.5, loc="upper left")
-    wn, zeta = _wn_zeta(s)
-    up = ok & (s.imag >= 0)
+
+
+def _damping_plane(
+    b: Axes, pm: PoleMap, k: _PoleKinds, ok: NDArray[np.bool_], max_labels: int
+) -> list[Text]:
+    """Damping versus natural frequency (upper half plane), with the plant modes named;
+    returns the mode labels (for :func:`declutter`)."""
+    st, flex, al, bad = k.stable, k.flexible, k.aliased, k.unstable
+    wn, zeta = _wn_zeta(pm.s)
+    up = ok & (pm.s.imag >= 0)
     f = wn * HZ
     b.semilogx(f[up & st & ~flex], zeta[up & st & ~flex], "x", color="C0", ms=6, label="stable")
     b.semilogx(
@@ -112,8 +145,7 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
     b.grid(True, which="both", lw=0.3)
     b.legend(fontsize=6.5, loc="upper right")
     labels: list[Text] = []
-    order = np.argsort(zeta)
-    for i in order:
+    for i in np.argsort(zeta):
         if not (up[i] and pm.mode[i]) or len(labels) >= max_labels:
             continue
         tag = pm.mode[i] + (" (aliased)" if pm.aliased[i] else "")
@@ -127,8 +159,7 @@ def plot_pole_map(pm: PoleMap, *, max_labels: int = 12) -> Figure:
                 textcoords="offset points",
             )
         )
-    declutter(fig, labels)
-    return fig
+    return labels
 
 
 def plot_root_locus(rl: RootLocus) -> Figure:
