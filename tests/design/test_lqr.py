@@ -11,6 +11,7 @@ import scipy.linalg as sla
 
 from acs.design.errors import DesignError
 from acs.design.riccati import bryson, check_weight, dlqr, is_stable, lqr
+from acs.errors import AcsInputError, AcsNumericalError
 
 
 @pytest.mark.parametrize(
@@ -109,11 +110,13 @@ def test_bad_weights(Q, R, match: str) -> None:  # noqa: ANN001
         dlqr([[1, 0.1], [0, 1]], [[0], [0.1]], Q, R)
 
 
-def test_unstabilisable_is_an_error() -> None:
-    with pytest.raises(DesignError, match="stabilis"):
-        lqr([[1.0, 0.0], [0.0, -1.0]], [[0.0], [1.0]], np.eye(2), [[1.0]])
-    with pytest.raises(DesignError, match="stabilis"):
-        dlqr([[1.1, 0.0], [0.0, 0.5]], [[0.0], [1.0]], np.eye(2), [[1.0]])
+def test_unstabilisable_is_a_numerical_failure() -> None:
+    """No stabilising Riccati solution: a numerical failure (exit 1), not bad input (the
+    weights were checked; tests/design/test_riccati_failure.py: what stays an input error)."""
+    for solve, A in ((lqr, [[1.0, 0.0], [0.0, -1.0]]), (dlqr, [[1.1, 0.0], [0.0, 0.5]])):
+        with pytest.raises(AcsNumericalError, match="stabilis") as exc:
+            solve(A, [[0.0], [1.0]], np.eye(2), [[1.0]])
+        assert not isinstance(exc.value, AcsInputError)
 
 
 def test_bryson() -> None:

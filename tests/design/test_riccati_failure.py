@@ -1,5 +1,6 @@
 """A Riccati equation without a stabilising solution is a numerical failure (exit 1), not
-bad input (exit 2): the weights were checked, the plant is what it is (issue 11.6)."""
+bad input (exit 2): the weights were checked, the plant is what it is (issue 11.6). The
+solver-level split is in tests/design/test_lqr.py; here, what stays an input error."""
 
 from __future__ import annotations
 
@@ -7,31 +8,16 @@ import numpy as np
 import pytest
 
 from acs.design.errors import DesignError
-from acs.design.riccati import dlqr, lqr
-from acs.errors import AcsInputError, AcsNumericalError
+from acs.design.riccati import lqr
 
 # An unstable mode the input cannot reach: (A, B) is not stabilisable.
 A = np.diag([1.0, -1.0])
-B = np.array([[0.0], [1.0]])
 Q, R = np.eye(2), np.eye(1)
-
-
-def test_continuous_lqr_unstabilisable_is_numerical() -> None:
-    with pytest.raises(AcsNumericalError, match="no stabilising Riccati solution") as exc:
-        lqr(A, B, Q, R)
-    assert not isinstance(exc.value, AcsInputError)
-
-
-def test_discrete_lqr_unstabilisable_is_numerical() -> None:
-    Ad = np.diag([1.2, 0.5])  # |z| = 1.2 > 1, not reachable
-    with pytest.raises(AcsNumericalError, match="discrete LQR: no stabilising") as exc:
-        dlqr(Ad, B, Q, R)
-    assert not isinstance(exc.value, AcsInputError)
 
 
 def test_bad_weights_stay_input_errors() -> None:
     with pytest.raises(DesignError, match="R must be positive definite"):
-        lqr(A, B, Q, -np.eye(1))
+        lqr(A, np.array([[0.0], [1.0]]), Q, -np.eye(1))
 
 
 def test_stabilisable_case_still_solves() -> None:

@@ -35,7 +35,8 @@ def seed_linear(seed_sat: Spacecraft):  # noqa: ANN201
     plant, _ = build_plant(seed_sat, gravity_gradient=False, wheels=None)
     op = OperatingPoint()
     tr = trim(plant, op)
-    return to_state_space(plant, jacobian_second_order(plant, op, tr), name="seed_sat")
+    so = jacobian_second_order(plant, op, tr)
+    return to_state_space(plant, so, name="seed_sat").to_control()
 
 
 def pd(
