@@ -76,7 +76,7 @@ def linear_model(
     hinge_angles: dict[str, float] | None = None,
     truncation: Truncation | None = None,
     formulation: Formulation = Formulation.EXACT,
-    method: Method = Method.ANALYTIC,
+    method: Method = Method.AD,
     static_correction: bool = False,
     name: str | None = None,
 ) -> tuple[LinearModel, tuple[TruncationReport, ...]]:
