@@ -53,3 +53,37 @@ def test_compare_needs_two_designs(tmp_path, capsys) -> None:  # noqa: ANN001
     d = write(tmp_path)
     assert main(["report", str(d), "--compare", "--out", str(tmp_path / "o")]) == 2
     assert "--compare needs at least two designs" in capsys.readouterr().err
+
+
+class _FakeReview:
+    """What write_comparison reads of a DesignReview (an unstable design: no overlays)."""
+
+    def __init__(self, name: str, margins: dict, *, fail: bool = False) -> None:
+        from types import SimpleNamespace
+
+        self.spec = SimpleNamespace(name=name)
+        self.analysis = SimpleNamespace(stability=SimpleNamespace(stable=False), output=None)
+        self.step = None
+        self.passed = False
+        self._margins, self._fail = margins, fail
+
+    def margins(self) -> dict:
+        if self._fail:
+            raise RuntimeError("interrupted while tabulating")
+        return self._margins
+
+
+def test_comparison_page_is_written_whole_or_not_at_all(tmp_path) -> None:  # noqa: ANN001
+    from acs.report.compare import write_comparison
+
+    out = tmp_path / "compare"
+    a, b = _FakeReview("a", {"gm": 6.0}), _FakeReview("b", {"gm": 7.5, "pm": 40.0})
+    page = write_comparison([a, b], out)
+    text = page.read_text(encoding="utf-8")
+    assert page == out / "index.html" and "<h1>a vs b</h1>" in text and "7.5" in text
+    assert sorted(p.name for p in out.rglob("*")) == ["index.html"]  # no temporary left
+    # a failure while the page is built leaves the previous page untouched and no temporary
+    with pytest.raises(RuntimeError):
+        write_comparison([a, _FakeReview("c", {}, fail=True)], out)
+    assert page.read_text(encoding="utf-8") == text
+    assert sorted(p.name for p in out.rglob("*")) == ["index.html"]

@@ -28,10 +28,9 @@ EXCEPTIONS = {
     # (acs.io.export_file, which checks and fills it atomically, or the SIL build folder).
     "export/mpc_code.py": "generated MPC C sources into the caller's folder",
     # The report package renders pages and figures (matplotlib's savefig needs a path) into
-    # an acs.io.atomic.ResultSet that the CLI commits; compare.py still writes in place
-    # (issue 13's report work: to route through a ResultSet like write_report).
+    # an acs.io.atomic.ResultSet (all files at once or none).
     "report/__init__.py": "report pages and figures into an acs.io.atomic.ResultSet",
-    "report/compare.py": "comparison page, written in place (to route through acs.io)",
+    "report/compare.py": "comparison page and figures into an acs.io.atomic.ResultSet",
     "report/pdf.py": "PDF report via matplotlib's PdfPages (path from acs.io.atomic)",
 }
 
