@@ -59,7 +59,8 @@ class ModeUncertainty:
     zeta_range : absolute damping range ``(lo, hi)``; ``None`` uses ``zeta_scale`` times the
         nominal damping.
     zeta_scale : ``(lo, hi)`` factors on the nominal damping when ``zeta_range`` is None.
-    n_freq, n_zeta : cases per axis of the uncertainty grid (ends included).
+    n_freq, n_zeta : cases per axis of the uncertainty grid (ends included); ``n_freq = 1``
+        is the nominal frequency, ``n_zeta = 1`` the lower end of the damping range.
     window : half-width of the scanned window, relative to the moved mode frequency.
     """
 
@@ -416,7 +417,9 @@ def mode_stabilisation(
     zlo, zhi = unc.damping(mode.zeta)
     u = unc.freq_uncertainty
     scales = np.linspace(1 - u, 1 + u, unc.n_freq) if unc.n_freq > 1 else np.array([1.0])
-    zetas = np.linspace(zlo, zhi, unc.n_zeta) if unc.n_zeta > 1 else np.array([mode.zeta])
+    # one damping case: the lower end of the stated range (the least damping, the highest
+    # resonance), never the nominal damping when the range excludes it
+    zetas = np.linspace(zlo, zhi, unc.n_zeta) if unc.n_zeta > 1 else np.array([zlo])
 
     def case(k: float, z: float) -> ModeCase:
         pole = _moved_pole(loop, mode, k, z)

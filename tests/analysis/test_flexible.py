@@ -79,6 +79,27 @@ def test_absolute_damping_range():
     assert m.zeta_range == (0.001, 0.01) and m.worst_case.zeta == pytest.approx(0.001)
 
 
+def test_single_damping_case_is_the_stated_one_not_the_nominal():
+    """n_zeta = 1 assesses the lower end of the stated damping range: with the damping
+    halved the peak is the closed-form one at zeta/2 (it used the nominal damping, ignoring
+    the range: the review's half-damping dispersion was 6-8 dB optimistic)."""
+    loop, _, wm, _ = lightly_damped(c=0.001, zeta=0.005)
+    unc = ModeUncertainty(zeta_scale=(0.5, 0.5), n_freq=5, n_zeta=1)
+    (m,) = flexible_modes(loop, uncertainty=unc)
+    assert m.worst_case.zeta == pytest.approx(0.0025, rel=1e-9)
+    worst = max(
+        local_peak_db(perturbed_tf(wm * k, 0.0025, 0.001), wm * k, 0.0025)
+        for k in np.linspace(0.8, 1.2, 5)
+    )
+    assert m.attenuation_db == pytest.approx(-worst, abs=2e-3)  # as the n_zeta = 2 test
+    # a second formulation: the same single damping as a two-point range of equal ends
+    (m2,) = flexible_modes(
+        loop,
+        uncertainty=ModeUncertainty(zeta_range=(0.0025, 0.0025), n_freq=5, n_zeta=2),
+    )
+    assert m.attenuation_db == pytest.approx(m2.attenuation_db, abs=1e-12)
+
+
 @pytest.mark.parametrize(
     "kw, msg",
     [
