@@ -467,14 +467,12 @@ def analyse_point(
     )
 
 
-def analyse_loop(loop: FeedbackLoop, *, settings: AnalysisSettings | None = None) -> LoopAnalysis:
-    """Analyse ``loop`` (see the module docstring); no margins if the closed loop is unstable."""
-    settings = settings or AnalysisSettings()
-    stab = loop.stability(tol=settings.stability_tol)
-    modes = loop.modes(zeta_max=settings.zeta_max)
-    base = LoopAnalysis(
+def bare_analysis(loop: FeedbackLoop, settings: AnalysisSettings) -> LoopAnalysis:
+    """The loop's stability and plant modes with no margins yet: what every analysis of
+    ``loop`` starts from (:func:`analyse_loop`, the campaign's partial analysis)."""
+    return LoopAnalysis(
         name=loop.name,
-        stability=stab,
+        stability=loop.stability(tol=settings.stability_tol),
         message="",
         dt=loop.dt,
         delay=loop.delay,
@@ -482,12 +480,19 @@ def analyse_loop(loop: FeedbackLoop, *, settings: AnalysisSettings | None = None
         feedback=loop.feedback,
         actuators=loop.actuators,
         sensors=loop.sensors,
-        plant_modes=modes,
+        plant_modes=loop.modes(zeta_max=settings.zeta_max),
         input=None,
         output=None,
         flexible=None,
         skew=settings.skew,
     )
+
+
+def analyse_loop(loop: FeedbackLoop, *, settings: AnalysisSettings | None = None) -> LoopAnalysis:
+    """Analyse ``loop`` (see the module docstring); no margins if the closed loop is unstable."""
+    settings = settings or AnalysisSettings()
+    base = bare_analysis(loop, settings)
+    stab, modes = base.stability, base.plant_modes
     if not stab.stable:
         worst = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in stab.unstable_poles[:6])
         more = len(stab.unstable_poles) - 6

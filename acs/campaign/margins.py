@@ -34,7 +34,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from acs.analysis import AnalysisSettings, FeedbackLoop, LoopAnalysis, LoopPoint, analyse_loop
-from acs.analysis.analyse import LoopPointAnalysis, _limit, loop_grid
+from acs.analysis.analyse import LoopPointAnalysis, _limit, bare_analysis, loop_grid
 from acs.analysis.disk import DiskMargin, siso_disk_margin
 from acs.analysis.flexible import flexible_modes
 from acs.analysis.grid import GridSpec, to_continuous
@@ -107,24 +107,8 @@ def campaign_analysis(
             settings=AnalysisSettings(points=(LoopPoint.INPUT,), flexible=flexible),  # type: ignore[arg-type]
         )
     settings = AnalysisSettings(points=(LoopPoint.INPUT,), flexible=flexible, grid=grid)  # type: ignore[arg-type]
-    stab = loop.stability(tol=settings.stability_tol)
-    modes = loop.modes(zeta_max=settings.zeta_max)
-    base = LoopAnalysis(
-        name=loop.name,
-        stability=stab,
-        message="",
-        dt=loop.dt,
-        delay=loop.delay,
-        sampling=loop.sampling,
-        feedback=loop.feedback,
-        actuators=loop.actuators,
-        sensors=loop.sensors,
-        plant_modes=modes,
-        input=None,
-        output=None,
-        flexible=None,
-        skew=settings.skew,
-    )
+    base = bare_analysis(loop, settings)
+    stab, modes = base.stability, base.plant_modes
     if not stab.stable:
         return replace(base, message="closed loop unstable; no margins")
     qs = {r.quantity for r in requirements}
