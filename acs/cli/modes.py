@@ -21,9 +21,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     # heavy imports only when the command runs (``acs --help`` stays fast)
     from acs.io.model_file import load_model
-    from acs.model.linearise import Reference
     from acs.model.modes import cantilever_table, system_modes
     from acs.model.nonlinear import plant_parts
+    from acs.model.options import Method, Reference
     from acs.model.truncated_model import linear_model
 
     sc = load_model(Path(args.model))
@@ -31,6 +31,7 @@ def run(args: argparse.Namespace) -> int:
     lin, reports = linear_model(
         sc,
         reference=Reference.INERTIAL,
+        method=Method.ANALYTIC,  # no casadi Jacobian (docs/performance.md)
         hinge_angles=parse_hinge_angles(args.hinge_angle),
         truncation=parse_truncation(args.truncate),
     )

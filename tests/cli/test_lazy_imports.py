@@ -72,3 +72,37 @@ def test_modes_and_linearise_run_without_python_control(command: str, tmp_path) 
     assert res["code"] == 0
     heavy = {m.split(".")[0] for m in res["heavy"]}
     assert "casadi" in heavy and "control" not in heavy
+
+
+@pytest.mark.parametrize("command", ["modes", "linearise"])
+def test_modes_and_linearise_build_no_casadi_jacobian(
+    command: str,
+    tmp_path,
+    monkeypatch,
+    capsys,  # noqa: ANN001
+) -> None:
+    """Both commands linearise analytically (numpy jets; ``--method ad`` is the AD
+    reference): no casadi Jacobian is built. Measured before the fix: ``acs modes`` at 200
+    modes spent 33 of 35 s in ``casadi.jacobian`` (the AD default of ``linear_model``)."""
+    import casadi
+
+    from acs.cli.main import main
+
+    calls: list[int] = []
+    real = casadi.jacobian
+
+    def counting(*a, **k):  # noqa: ANN002, ANN003, ANN202
+        calls.append(1)
+        return real(*a, **k)
+
+    monkeypatch.setattr(casadi, "jacobian", counting)
+    argv = [command, str(SEED), "--json"]
+    if command == "linearise":
+        argv += ["--out", str(tmp_path / "lin.npz")]
+    assert main(argv) == 0
+    assert calls == []
+    # the control: the AD route goes through the patched function
+    if command == "linearise":
+        assert main([*argv, "--force", "--method", "ad"]) == 0
+        assert calls
+    capsys.readouterr()
