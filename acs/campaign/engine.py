@@ -137,6 +137,9 @@ class Engine:
         cfg = {
             "distributed.nanny.pre-spawn-environ": _worker_environ(),
             "distributed.worker.preload": list(PRELOAD),
+            # the statistical profiler samples the task thread's stack every 10 ms under
+            # the GIL: measured 1.4x the evaluation time per sample on 2 workers
+            "distributed.worker.profile.enabled": False,
         }
         with dask.config.set(cfg):
             cluster = LocalCluster(
@@ -223,23 +226,32 @@ def run_samples(
         engine.run(task, samples, on_row=on_row)
 
 
-#: BLAS/OpenMP thread settings; OpenBLAS reads them when it loads.
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+#: BLAS/OpenMP thread settings (OpenBLAS reads them when it loads) and glibc's trim
+#: threshold, which Dask's nanny sets for its workers.
+INHERITED_VARIABLES = (
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MALLOC_TRIM_THRESHOLD_",
+)
 
 
 def _worker_environ() -> dict[str, Any]:
-    """The nanny's pre-spawn environment with this process's BLAS thread settings instead
-    of Dask's ``1``: OpenBLAS loaded with another thread count sums in another order
-    (results differ in the last bits, measured), so local workers load it as this process
-    did, and their rows equal the in-process ones bit for bit."""
+    """The nanny's pre-spawn environment with this process's settings of
+    :data:`INHERITED_VARIABLES` instead of Dask's: OpenBLAS loaded with another thread
+    count sums in another order (results differ in the last bits, measured), so local
+    workers load it as this process did, and their rows equal the in-process ones bit for
+    bit; Dask's ``MALLOC_TRIM_THRESHOLD_=65536`` returns freed memory to the system at every
+    large array and made a sample 15 % slower (measured in-process with and without it), so
+    workers allocate as this process does."""
     import dask.config
 
     env = {
         k: v
         for k, v in dict(dask.config.get("distributed.nanny.pre-spawn-environ")).items()
-        if k not in THREAD_VARIABLES
+        if k not in INHERITED_VARIABLES
     }
-    env.update({k: os.environ[k] for k in THREAD_VARIABLES if k in os.environ})
+    env.update({k: os.environ[k] for k in INHERITED_VARIABLES if k in os.environ})
     return env
 
 

@@ -71,3 +71,31 @@ def test_resume_after_a_cut_line(tmp_path):
     run_samples(task, todo, on_row=store.append)
     store.close()
     assert json.dumps(_strip(read_rows(tmp_path))) == json.dumps(_strip(ref))
+
+
+def _worker_settings() -> dict:
+    import os
+
+    import dask.config
+
+    return {
+        "env": {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS")},
+        "profile": dask.config.get("distributed.worker.profile.enabled"),
+    }
+
+
+def test_local_workers_run_as_this_process(monkeypatch):
+    """A local worker allocates and uses BLAS as the calling process (Dask's nanny would set
+    ``MALLOC_TRIM_THRESHOLD_=65536`` and one BLAS thread) and runs without Dask's
+    statistical profiler: both measured to slow a sample (15 % and 1.4x)."""
+    from acs.campaign.engine import Engine
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "1")
+    with Engine(workers=1) as engine:
+        got = engine.client().run(_worker_settings)
+    (settings,) = got.values()
+    assert settings == {
+        "env": {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"},
+        "profile": False,
+    }
