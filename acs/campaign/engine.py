@@ -7,7 +7,8 @@ rows are the same for any number of workers and any completion order. A sample t
 is returned as a row with ``status = "error"`` and the exception's text; it does not stop
 the campaign. Rows are handed to ``on_row`` as they complete (the store appends them to the
 results file, :mod:`acs.io.campaign_results`), which is what makes an interrupted campaign
-resumable.
+resumable. On a cluster the samples go out a few per task (:func:`batch_size`), and their
+rows arrive together.
 
 Dask is imported only when a cluster is used: ``workers=N`` starts a
 :class:`distributed.LocalCluster` of ``N`` single-threaded worker processes (closed at the
@@ -180,13 +181,15 @@ class Engine:
             # seconds of work, and every worker then evaluates the same object)
             self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
         shared = self._shared[id(ev)][1]
+        size = batch_size(len(todo), sum(client.nthreads().values()))
         futures = [
-            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}-{id(todo)}",
-                          pure=False)
-            for k, v in todo
+            client.submit(_batch, task, todo[i : i + size], shared,
+                          key=f"acs-samples-{todo[i][0]}-{id(task)}-{id(todo)}", pure=False)
+            for i in range(0, len(todo), size)
         ]  # fmt: skip
         for fut in as_completed(futures):
-            on_row(fut.result())
+            for row in fut.result():
+                on_row(row)
             fut.release()
 
     def close(self) -> None:
@@ -211,6 +214,23 @@ class Engine:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _batch(
+    task: Task, todo: list[tuple[int, tuple[float, ...]]], evaluator: Evaluates
+) -> list[Row]:
+    """The rows of a few samples, evaluated one after the other on a worker."""
+    return [task(k, v, evaluator) for k, v in todo]
+
+
+def batch_size(n_samples: int, n_threads: int) -> int:
+    """Samples per cluster task: up to 4, and at least 16 tasks per worker thread. One
+    task per sample costs the calling process (scheduler and client) a few ms of CPU per
+    sample, taken from the workers on a small machine (measured: 0.77 CPU-s for 160
+    samples, 0.39 CPU-s with 4 per task); with 16 tasks per thread the last one to finish
+    keeps the others waiting for at most 1/16 of the run; a lost worker loses at most one
+    task's samples (recomputed elsewhere, to the same rows)."""
+    return max(1, min(4, n_samples // (16 * max(n_threads, 1))))
 
 
 def run_samples(
@@ -274,4 +294,4 @@ class Progress:
         self.write(f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s")
 
 
-__all__ = ["Engine", "Progress", "Row", "Task", "run_samples"]
+__all__ = ["Engine", "Progress", "Row", "Task", "batch_size", "run_samples"]

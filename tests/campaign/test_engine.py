@@ -17,7 +17,7 @@ from tests.campaign import synthetic
 
 cloudpickle.register_pickle_by_value(synthetic)
 
-N = 40
+N = 200  # on 2 workers: 4 samples per task (batch_size), so batching is exercised
 
 
 def _samples():
@@ -41,6 +41,9 @@ def test_in_process_and_local_cluster_rows_are_identical(tmp_path):
     marker = tmp_path / "killed"
     killer = Task(make=functools.partial(synthetic.make, 0.9, str(marker)), names=("a", "b"))
     # a real dask.distributed.LocalCluster: 2 worker processes, closed by run_samples
+    from acs.campaign.engine import batch_size
+
+    assert batch_size(N, 2) > 1
     there = _run(killer, workers=2)
     assert marker.exists(), "no worker was killed: the test did not exercise a worker loss"
     assert len(there) == N and [r["sample"] for r in there] == list(range(N))
@@ -99,3 +102,16 @@ def test_local_workers_run_as_this_process(monkeypatch):
         "env": {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1"},
         "profile": False,
     }
+
+
+@pytest.mark.parametrize(
+    ("n", "threads", "size"),
+    [(40, 2, 1), (200, 2, 4), (160, 2, 4), (100, 2, 3), (5, 8, 1), (10**6, 1, 4)],
+)
+def test_batch_size_rule(n, threads, size):
+    """Up to 4 samples per task and at least 16 tasks per worker thread (the rule's text)."""
+    from acs.campaign.engine import batch_size
+
+    got = batch_size(n, threads)
+    assert got == size
+    assert 1 <= got <= 4 and (got == 1 or n // got >= 16 * threads)
