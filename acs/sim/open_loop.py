@@ -15,10 +15,12 @@ import numpy as np
 from acs.errors import AcsInputError, AcsNumericalError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
+from acs.sim.blas_threads import small_matrix_threads
 from acs.sim.budget import check_budget
 from acs.sim.etd import RelinPolicy
 from acs.sim.integrator import IntervalIntegrator, Segment
 from acs.sim.plant_dynamics import PlantDynamics, plant_dynamics
+from acs.sim.refresh import NonStiffRefresh, RefreshGate
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -40,6 +42,9 @@ class OpenLoopRun:
     segments: tuple[InputSegment, ...] = ()
     step: float = 0.0025  # integrator step (s); see acs.sim.etd
     policy: RelinPolicy = field(default_factory=RelinPolicy)
+    #: skip the refreshes of a non-stiff linear part that has not changed (acs.sim.refresh);
+    #: None: the thresholds of ``policy`` alone
+    refresh: NonStiffRefresh | None = field(default_factory=NonStiffRefresh)
 
     def __post_init__(self) -> None:
         for name in ("duration", "output_step", "step"):
@@ -75,6 +80,8 @@ class OpenLoopResult:
     limit_crossings: dict[str, float] = field(default_factory=dict)
     #: the whole step loop runs compiled (long runs, see :data:`COMPILE_MIN_STEPS`)
     compiled_loop: bool = False
+    #: threshold crossings at which the non-stiff refresh gate kept the linear part
+    n_refresh_skipped: int = 0
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Named columns for CSV output."""
@@ -95,19 +102,6 @@ class OpenLoopResult:
             ]
         )
         return names, data
-
-
-def _moved(
-    x: FloatArray, x_lin: FloatArray, angle_idx: np.ndarray, rate_idx: np.ndarray, p: RelinPolicy
-) -> bool:
-    """The refresh policy of :class:`acs.sim.etd.ETDRK4`: hinge angles or rates moved."""
-    da = np.max(np.abs(x[angle_idx] - x_lin[angle_idx]), initial=0.0)
-    dr = np.max(np.abs(x[rate_idx] - x_lin[rate_idx]), initial=0.0)
-    return bool(da > p.d_angle or dr > p.d_rate)
-
-
-def _normalise(x: FloatArray, quat: slice) -> None:
-    x[quat] /= np.linalg.norm(x[quat])
 
 
 def _check_grid(run: OpenLoopRun) -> None:
@@ -232,15 +226,26 @@ def _limit_crossings(plant: NonlinearPlant, X: np.ndarray, t: np.ndarray) -> dic
     return crossings
 
 
-def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
-    """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
+def _store(
+    X: np.ndarray, k: int, rows: np.ndarray, quat: slice, t: np.ndarray, names: tuple[str, ...]
+) -> int:
+    """Store ``rows`` as the samples after ``k`` (quaternions normalised); the run stops at
+    the first non-finite one (:class:`OpenLoopFailure`, naming the last finite state)."""
+    n = rows.shape[0]
+    bad = np.flatnonzero(~np.all(np.isfinite(rows), axis=1))
+    good = int(bad[0]) if bad.size else n
+    X[k + 1 : k + 1 + good] = rows[:good]
+    q = X[k + 1 : k + 1 + good, quat]
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    if bad.size:
+        _check_finite(rows[good], X[k + good], float(t[k + 1 + good]), names)
+    return n
 
-    Segment boundaries must fall on the output grid (they are checked) so that the
-    zero-order hold is exact. Each casadi call advances several output samples
-    (:data:`STEPS_PER_CALL` steps); the linear part is refreshed at the first output sample
-    where the hinge angles or rates have moved past ``run.policy`` (the rest of that call
-    is recomputed from there), so the refresh points are those of one call per sample.
-    """
+
+def _integrate(
+    plant: NonlinearPlant, run: OpenLoopRun, progress
+) -> tuple[np.ndarray, IntervalIntegrator, RefreshGate, PlantDynamics]:  # noqa: ANN001
+    """The states on the output grid (see :func:`simulate_open_loop`)."""
     L = plant.layout
     n_out = int(round(run.duration / run.output_step))  # the grid: checked by OpenLoopRun
     sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
@@ -248,34 +253,59 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     h = run.output_step / sub
     per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
     integ = _engine(dyn, h=h, n_steps=per_call * sub, compile=n_out * sub >= COMPILE_MIN_STEPS)
-    angle_idx = np.arange(L.s.start, L.s.start + L.nh)
-    rate_idx = np.arange(L.u.start, L.u.start + 3 + L.nh)
+    gate = RefreshGate(
+        dyn.jac,
+        h=h,
+        angle_idx=np.arange(L.s.start, L.s.start + L.nh),
+        rate_idx=np.arange(L.u.start, L.u.start + 3 + L.nh),
+        policy=run.policy,
+        gate=run.refresh,
+    )
     t = np.arange(n_out + 1) * run.output_step
     X = np.empty((n_out + 1, L.nx))
-    W = np.empty((n_out + 1, L.nw))
     X[0] = run.x0
     names = tuple(L.state_names())
     _check_finite(X[0], None, 0.0, names)
     k = 0
     while k < n_out:
         integ.W[:] = _inputs_per_step(run, t[k], h, per_call * sub, L.nw)
-        if integ.x_lin is None or _moved(X[k], integ.x_lin, angle_idx, rate_idx, run.policy):
+        if integ.x_lin is None or gate.needed(X[k], integ.x_lin):
             integ.relinearise(X[k], integ.W[0])
+            gate.linearised(X[k], integ.W[0])
         with np.errstate(all="ignore"):
             rows = integ.advance(X[k])[sub - 1 :: sub]  # the output samples of this call
         x_lin = integ.x_lin
         assert x_lin is not None
         n = min(per_call, n_out - k)
-        for j in range(n):
-            _check_finite(rows[j], X[k + j], float(t[k + 1 + j]), names)
-            X[k + 1 + j] = rows[j]
-            _normalise(X[k + 1 + j], L.quat)
-            if j < n - 1 and _moved(X[k + 1 + j], x_lin, angle_idx, rate_idx, run.policy):
-                n = j + 1  # refresh at this sample: the rest of the call is recomputed
-                break
+        n = _store(X, k, rows[:n], L.quat, t, names)
+        cut = gate.first_needed(X[k + 1 : k + n], x_lin)  # not the call's last sample
+        if cut is not None:
+            n = cut + 1  # refresh at this sample: the rest of the call is recomputed
         k += n
         if progress is not None:
             progress(k, n_out)
+    return X, integ, gate, dyn
+
+
+def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
+    """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
+
+    Segment boundaries must fall on the output grid (they are checked) so that the
+    zero-order hold is exact. Each casadi call advances several output samples
+    (:data:`STEPS_PER_CALL` steps); the linear part is refreshed at the first output sample
+    where the hinge angles or rates have moved past ``run.policy`` (the rest of that call
+    is recomputed from there), so the refresh points are those of one call per sample;
+    ``run.refresh`` skips those of a non-stiff linear part that has not changed
+    (:mod:`acs.sim.refresh`). The linear algebra runs with one BLAS thread
+    (:mod:`acs.sim.blas_threads`).
+    """
+    L = plant.layout
+    with small_matrix_threads(L.nx):
+        X, integ, gate, dyn = _integrate(plant, run, progress)
+    n_out = X.shape[0] - 1
+    t = np.arange(n_out + 1) * run.output_step
+    names = tuple(L.state_names())
+    W = np.empty((n_out + 1, L.nw))
     for k in range(n_out + 1):
         W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
     E, H = _invariants(plant, X, t, names)
@@ -291,4 +321,5 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         n_relinearisations=integ.n_relin,
         compiled=dyn.compiled,
         compiled_loop=integ.compiled,
+        n_refresh_skipped=gate.n_skipped,
     )

@@ -1,0 +1,119 @@
+"""When the open-loop ETDRK4 integrator refreshes its linear part (:mod:`acs.sim.open_loop`).
+
+ETDRK4 (:mod:`acs.sim.etd`) splits ``x' = f(x)`` into ``L x + N(x)`` with ``L`` the Jacobian
+at a recent state; it is 4th order for *any* fixed ``L``. Refreshing ``L`` keeps the explicit
+remainder ``N`` non-stiff: when the plant has stiff modes (``h ||L||`` large), a stale ``L``
+leaves ``h ||J(x) - L||`` large and the explicit stages inaccurate, so the refresh policy
+(:class:`acs.sim.etd.RelinPolicy`: hinge angles or rates moved past thresholds) refreshes
+often. A plant whose linear part is *not* stiff at the step (``h ||L||_1 <= stiff_limit``: every
+motion of the linearised plant resolved by the step, the regime of a classical Runge-Kutta
+method; with ``L = 0`` ETDRK4 is classical RK4) needs the refresh only for accuracy, and
+only as far as the Jacobian has actually changed. :class:`NonStiffRefresh` skips a refresh
+that the thresholds ask for while
+
+* the step is non-stiff (``h ||J||_1 <= stiff_limit`` at the last refresh), and
+* the predicted change of the linear part at the step's scale is small:
+  ``h sum_i |x_i - x_lin,i| ||dJ/dx_i||_1 <= drift_limit`` over the hinge angles and rates
+  (the indices the thresholds watch; the sensitivities ``||dJ/dx_i||_1`` by finite
+  differences at each refresh), which bounds ``h ||J(x) - L||_1`` to first order, and
+* the states have moved less than ``max_factor`` times the thresholds (the first-order
+  prediction's range).
+
+The default ``drift_limit = 0.01`` leaves a stale part ``h ||J - L||_1 <= 0.01`` to the
+explicit 4th-order stages, whose local error on it is of order ``(0.01)^5 / 5!`` relative.
+A stiff plant (the flexible spacecraft: ``h ||L||_1`` in the hundreds at the default step) is
+never gated: its refresh points are those of the thresholds alone. Measured in
+``tests/benchmarks/bench_basilisk.py`` (docs/performance.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from acs.sim.etd import RelinPolicy
+
+
+@dataclass(frozen=True, kw_only=True)
+class NonStiffRefresh:
+    """Skip refreshes of a non-stiff linear part that has not changed (module docstring)."""
+
+    stiff_limit: float = 0.1  #: ``h ||J||_1`` at or below which the step is non-stiff
+    drift_limit: float = 0.01  #: predicted ``h ||J(x) - L||_1`` allowed without a refresh
+    max_factor: float = 10.0  #: moves beyond this many times the thresholds always refresh
+
+
+def _norm1(A: np.ndarray) -> float:
+    return float(np.max(np.sum(np.abs(A), axis=0))) if A.size else 0.0
+
+
+class RefreshGate:
+    """The refresh decision of one open-loop run: the thresholds of ``policy``, gated by
+    ``gate`` (None: the thresholds alone).
+
+    Call :meth:`linearised` after every refresh (it evaluates the Jacobian: once per refresh
+    while the plant is non-stiff, once per run when it is stiff) and :meth:`needed` where a
+    refresh may happen.
+    """
+
+    def __init__(
+        self,
+        jac,  # noqa: ANN001 - casadi Function (x, w) -> df/dx
+        *,
+        h: float,
+        angle_idx: np.ndarray,
+        rate_idx: np.ndarray,
+        policy: RelinPolicy,
+        gate: NonStiffRefresh | None,
+    ) -> None:
+        self._jac, self._h = jac, float(h)
+        self._angle_idx, self._rate_idx = angle_idx, rate_idx
+        self._idx = np.concatenate([angle_idx, rate_idx]).astype(int)
+        self._thresholds = np.concatenate(
+            [np.full(angle_idx.size, policy.d_angle), np.full(rate_idx.size, policy.d_rate)]
+        )
+        self._gate = gate
+        self._active = gate is not None  # until a stiff linearisation is seen
+        self._sens = np.zeros(self._idx.size)
+        self.n_skipped = 0  #: refreshes the thresholds asked for and the gate skipped
+
+    @property
+    def active(self) -> bool:
+        """The gate applies (the plant was non-stiff at the last refresh)."""
+        return self._active
+
+    def linearised(self, x: np.ndarray, w: np.ndarray) -> None:
+        """After a refresh at ``x``: the stiffness test and the Jacobian's sensitivities."""
+        if not self._active:
+            return
+        assert self._gate is not None
+        J0 = np.asarray(self._jac(x, w), dtype=float)
+        if self._h * _norm1(J0) > self._gate.stiff_limit:
+            self._active = False  # stiff: the thresholds alone from now on
+            return
+        for k, i in enumerate(self._idx):
+            d = 1e-6 * max(1.0, abs(float(x[i])))
+            xp = np.array(x, dtype=float)
+            xp[i] += d
+            self._sens[k] = _norm1(np.asarray(self._jac(xp, w), dtype=float) - J0) / d
+        self._sens *= self._h
+
+    def needed(self, x: np.ndarray, x_lin: np.ndarray) -> bool:
+        """Refresh at ``x``, the linear part having been taken at ``x_lin``?"""
+        return self.first_needed(x[None, :], x_lin) == 0
+
+    def first_needed(self, X: np.ndarray, x_lin: np.ndarray) -> int | None:
+        """The first row of ``X`` (states, one per row) at which to refresh, or None."""
+        moved = np.abs(X[:, self._idx] - x_lin[self._idx])
+        crossed = np.any(moved > self._thresholds, axis=1)
+        if not self._active or not np.any(crossed):
+            hits = np.flatnonzero(crossed)
+            return int(hits[0]) if hits.size else None
+        assert self._gate is not None
+        far = np.any(moved > self._gate.max_factor * self._thresholds, axis=1)
+        need = crossed & (far | (moved @ self._sens > self._gate.drift_limit))
+        hits = np.flatnonzero(need)
+        end = int(hits[0]) if hits.size else X.shape[0]
+        self.n_skipped += int(np.count_nonzero(crossed[:end]))
+        return int(hits[0]) if hits.size else None
