@@ -75,13 +75,13 @@ class OpenLoopResult:
     input_names: tuple[str, ...]
     n_relinearisations: int
     compiled: bool  #: the right-hand side runs compiled (C)
+    #: threshold crossings at which the non-stiff refresh gate kept the linear part
+    n_refresh_skipped: int = 0
     #: hinge name -> first time (s) its angle left the model's angle_limits (the model has
     #: no end stops: the motion continues, the crossing is reported)
     limit_crossings: dict[str, float] = field(default_factory=dict)
     #: the whole step loop runs compiled (long runs, see :data:`COMPILE_MIN_STEPS`)
     compiled_loop: bool = False
-    #: threshold crossings at which the non-stiff refresh gate kept the linear part
-    n_refresh_skipped: int = 0
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Named columns for CSV output."""
@@ -242,30 +242,23 @@ def _store(
     return n
 
 
-def _integrate(
-    plant: NonlinearPlant, run: OpenLoopRun, progress
-) -> tuple[np.ndarray, IntervalIntegrator, RefreshGate, PlantDynamics]:  # noqa: ANN001
-    """The states on the output grid (see :func:`simulate_open_loop`)."""
-    L = plant.layout
-    n_out = int(round(run.duration / run.output_step))  # the grid: checked by OpenLoopRun
-    sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
-    dyn = plant_dynamics(plant)
+def _march(
+    X: np.ndarray,
+    run: OpenLoopRun,
+    integ: IntervalIntegrator,
+    gate: RefreshGate,
+    *,
+    layout,  # noqa: ANN001 - the plant's StateLayout
+    sub: int,
+    per_call: int,
+    progress,  # noqa: ANN001
+) -> None:
+    """Fill ``X`` (row 0 set) on the output grid: one casadi call per ``per_call`` samples."""
+    L = layout
+    n_out = X.shape[0] - 1
     h = run.output_step / sub
-    per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
-    integ = _engine(dyn, h=h, n_steps=per_call * sub, compile=n_out * sub >= COMPILE_MIN_STEPS)
-    gate = RefreshGate(
-        dyn.jac,
-        h=h,
-        angle_idx=np.arange(L.s.start, L.s.start + L.nh),
-        rate_idx=np.arange(L.u.start, L.u.start + 3 + L.nh),
-        policy=run.policy,
-        gate=run.refresh,
-    )
     t = np.arange(n_out + 1) * run.output_step
-    X = np.empty((n_out + 1, L.nx))
-    X[0] = run.x0
     names = tuple(L.state_names())
-    _check_finite(X[0], None, 0.0, names)
     k = 0
     while k < n_out:
         integ.W[:] = _inputs_per_step(run, t[k], h, per_call * sub, L.nw)
@@ -284,32 +277,49 @@ def _integrate(
         k += n
         if progress is not None:
             progress(k, n_out)
-    return X, integ, gate, dyn
 
 
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
+    ``run.refresh`` skips the refreshes of a non-stiff linear part that has not changed
+    (:mod:`acs.sim.refresh`); the linear algebra runs with one BLAS thread for small models
+    (:mod:`acs.sim.blas_threads`).
+
     Segment boundaries must fall on the output grid (they are checked) so that the
     zero-order hold is exact. Each casadi call advances several output samples
     (:data:`STEPS_PER_CALL` steps); the linear part is refreshed at the first output sample
     where the hinge angles or rates have moved past ``run.policy`` (the rest of that call
-    is recomputed from there), so the refresh points are those of one call per sample;
-    ``run.refresh`` skips those of a non-stiff linear part that has not changed
-    (:mod:`acs.sim.refresh`). The linear algebra runs with one BLAS thread
-    (:mod:`acs.sim.blas_threads`).
+    is recomputed from there), so the refresh points are those of one call per sample.
     """
     L = plant.layout
-    with small_matrix_threads(L.nx):
-        X, integ, gate, dyn = _integrate(plant, run, progress)
-    n_out = X.shape[0] - 1
+    n_out = int(round(run.duration / run.output_step))  # the grid: checked by OpenLoopRun
+    sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
+    dyn = plant_dynamics(plant)
+    h = run.output_step / sub
+    per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
+    integ = _engine(dyn, h=h, n_steps=per_call * sub, compile=n_out * sub >= COMPILE_MIN_STEPS)
+    gate = RefreshGate(
+        dyn.jac,
+        h=h,
+        angle_idx=np.arange(L.s.start, L.s.start + L.nh),
+        rate_idx=np.arange(L.u.start, L.u.start + 3 + L.nh),
+        policy=run.policy,
+        gate=run.refresh,
+    )
     t = np.arange(n_out + 1) * run.output_step
-    names = tuple(L.state_names())
+    X = np.empty((n_out + 1, L.nx))
     W = np.empty((n_out + 1, L.nw))
+    X[0] = run.x0
+    names = tuple(L.state_names())
+    _check_finite(X[0], None, 0.0, names)
+    with small_matrix_threads(L.nx):
+        _march(X, run, integ, gate, layout=L, sub=sub, per_call=per_call, progress=progress)
     for k in range(n_out + 1):
         W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
     E, H = _invariants(plant, X, t, names)
     return OpenLoopResult(
+        n_refresh_skipped=gate.n_skipped,
         limit_crossings=_limit_crossings(plant, X, t),
         t=t,
         x=X,
@@ -321,5 +331,4 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         n_relinearisations=integ.n_relin,
         compiled=dyn.compiled,
         compiled_loop=integ.compiled,
-        n_refresh_skipped=gate.n_skipped,
     )
