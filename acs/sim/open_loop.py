@@ -211,21 +211,6 @@ def _invariants(
     return E, H
 
 
-def _limit_crossings(plant: NonlinearPlant, X: np.ndarray, t: np.ndarray) -> dict[str, float]:
-    """First time each hinge leaves its ``angle_limits`` (no end stop is modelled)."""
-    L = plant.layout
-    crossings = {}
-    hinged = [p.spec for p in plant.parts if p.spec.hinged]
-    for i, app in enumerate(hinged):
-        if app.phi_limits is None:
-            continue
-        phi = X[:, L.s.start + i]
-        out = np.flatnonzero((phi < app.phi_limits[0]) | (phi > app.phi_limits[1]))
-        if out.size:
-            crossings[app.name] = float(t[out[0]])
-    return crossings
-
-
 def _store(
     X: np.ndarray, k: int, rows: np.ndarray, quat: slice, t: np.ndarray, names: tuple[str, ...]
 ) -> int:
@@ -277,6 +262,21 @@ def _march(
         k += n
         if progress is not None:
             progress(k, n_out)
+
+
+def _limit_crossings(plant: NonlinearPlant, X: np.ndarray, t: np.ndarray) -> dict[str, float]:
+    """First time each hinge leaves its ``angle_limits`` (no end stop is modelled)."""
+    L = plant.layout
+    crossings = {}
+    hinged = [p.spec for p in plant.parts if p.spec.hinged]
+    for i, app in enumerate(hinged):
+        if app.phi_limits is None:
+            continue
+        phi = X[:, L.s.start + i]
+        out = np.flatnonzero((phi < app.phi_limits[0]) | (phi > app.phi_limits[1]))
+        if out.size:
+            crossings[app.name] = float(t[out[0]])
+    return crossings
 
 
 def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
