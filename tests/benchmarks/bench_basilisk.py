@@ -177,12 +177,13 @@ def acs_cli(model: Path, scenario: Path, out: Path, *, step: float | None):  # n
 # -- report --------------------------------------------------------------------------------
 
 
-def line(name: str, wall: float, cpu: float | None, duration: float, peer: float | None,
-         errs: list[tuple[float, float]]) -> str:  # fmt: skip
+def line(name: str, wall: float, cpu: float | None, duration: float,
+         peer: tuple[float, float] | None, errs: list[tuple[float, float]]) -> str:  # fmt: skip
     cpu_s = f"{cpu:7.3f}" if cpu is not None else "      -"
-    ratio = f"{peer / wall:6.2f}x" if peer else "      -"
+    ratio = f"{peer[0] / wall:6.2f}x" if peer else "      -"
+    ratio_cpu = f"{peer[1] / cpu:6.2f}x" if peer and cpu else "      -"
     acc = "  ".join(f"{a:8.1e} {b:8.1e}" for a, b in errs)
-    return f"{name:34s} {wall:7.3f} {cpu_s} {duration / wall:8.0f}x {ratio}  {acc}"
+    return f"{name:36s} {wall:7.3f} {cpu_s} {duration / wall:7.0f}x {ratio} {ratio_cpu}  {acc}"
 
 
 def main() -> None:
@@ -205,7 +206,7 @@ def main() -> None:
         runs = [basilisk_run(c, step=0.01, duration=T) for _ in range(R)]
         wall = statistics.median(r[1] for r in runs)
         cpu = statistics.median(r[2] for r in runs)
-        bsk_peer = wall
+        bsk_peer = (wall, cpu)
         rows.append(("Basilisk RK4 10 ms", wall, cpu, runs[0][0]))
     else:
         print("Basilisk not installed (pip install bsk): the peer is skipped")
@@ -237,8 +238,9 @@ def main() -> None:
                 rows.append((name + " [process]", proc_wall, proc_cpu, cli[0][0]))
     refs = [("acs 1 ms", acs_ref)] + ([("Basilisk 1 ms", bsk_ref)] if bsk_ref else [])
     head = "  ".join(f"{'vs ' + n:>17s}" for n, _ in refs)
-    print(f"\n{'run':34s} {'wall s':>7s} {'CPU s':>7s} {'x real':>9s} {'vs BSK':>7s}  {head}")
-    print(f"{'':34s} {'':7s} {'':7s} {'time':>9s} {'(wall)':>7s}  "
+    print(f"\n{'run':36s} {'wall s':>7s} {'CPU s':>7s} {'x real':>8s} {'vs BSK':>7s} "
+          f"{'vs BSK':>7s}  {head}")  # fmt: skip
+    print(f"{'':36s} {'':7s} {'':7s} {'time':>8s} {'wall':>7s} {'CPU':>7s}  "
           + "  ".join(f"{'hinge':>8s} {'attitude':>8s}" for _ in refs) + "  (rad)")  # fmt: skip
     for name, wall, cpu, track in rows:
         errs = [track.errors(ref) for _, ref in refs]
