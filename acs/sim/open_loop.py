@@ -306,6 +306,7 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         rate_idx=np.arange(L.u.start, L.u.start + 3 + L.nh),
         policy=run.policy,
         gate=run.refresh,
+        quat=L.quat,
     )
     t = np.arange(n_out + 1) * run.output_step
     X = np.empty((n_out + 1, L.nx))

@@ -8,22 +8,28 @@ leaves ``h ||J(x) - L||`` large and the explicit stages inaccurate, so the refre
 often. A plant whose linear part is *not* stiff at the step (``h ||L||_1 <= stiff_limit``: every
 motion of the linearised plant resolved by the step, the regime of a classical Runge-Kutta
 method; with ``L = 0`` ETDRK4 is classical RK4) needs the refresh only for accuracy, and
-only as far as the Jacobian has actually changed. :class:`NonStiffRefresh` skips a refresh
-that the thresholds ask for while
+only as far as the Jacobian has actually changed. :class:`NonStiffRefresh` replaces the
+thresholds then (the step non-stiff, ``h ||J||_1 <= stiff_limit``, at every refresh):
+the linear part is refreshed at the first output sample where
 
-* the step is non-stiff (``h ||J||_1 <= stiff_limit`` at the last refresh), and
-* the predicted change of the linear part at the step's scale is small:
-  ``h sum_i |x_i - x_lin,i| ||dJ/dx_i||_1 <= drift_limit`` over the hinge angles and rates
-  (the indices the thresholds watch; the sensitivities ``||dJ/dx_i||_1`` by finite
-  differences at each refresh), which bounds ``h ||J(x) - L||_1`` to first order, and
-* the states have moved less than ``max_factor`` times the thresholds (the first-order
-  prediction's range).
+* a threshold is crossed *and* the predicted change of the linear part at the step's scale
+  is large, ``h sum_i |x_i - x_lin,i| ||dJ/dx_i||_1 > drift_limit`` over the hinge angles
+  and rates (the states the thresholds watch; the sensitivities ``||dJ/dx_i||_1`` by finite
+  differences at the run's first linearisation), a first-order bound of ``h ||J(x) - L||_1``;
+* or a hinge angle or rate moved more than ``max_factor`` times its threshold (the range of
+  that first-order prediction);
+* or the attitude turned more than ``d_attitude`` (0.2 rad) since the refresh. The kinematic
+  rows of ``J`` follow the attitude; without this criterion the attitude error of the
+  hub + panel case (tests/benchmarks/bench_basilisk.py, 1000 s) grew as the step shrank,
+  1.2e-11 rad at 10 ms but 1.5e-10 at 2 ms with one linearisation for the whole run (6.5e-12
+  with the thresholds' 2160 refreshes at 2.5 ms; 1.3e-11 with this criterion, 164 refreshes).
 
 The default ``drift_limit = 0.01`` leaves a stale part ``h ||J - L||_1 <= 0.01`` to the
-explicit 4th-order stages, whose local error on it is of order ``(0.01)^5 / 5!`` relative.
-A stiff plant (the flexible spacecraft: ``h ||L||_1`` in the hundreds at the default step) is
-never gated: its refresh points are those of the thresholds alone. Measured in
-``tests/benchmarks/bench_basilisk.py`` (docs/performance.md).
+explicit 4th-order stages. These are measured choices, not an error bound: the gate is
+checked against a fine reference and Basilisk in that benchmark and against scipy's DOP853
+in ``tests/sim/test_refresh.py``. A stiff plant (the flexible spacecraft: ``h ||L||_1`` in
+the hundreds at the default step) is never gated: its refresh points are those of the
+thresholds alone, bit for bit.
 """
 
 from __future__ import annotations
@@ -37,11 +43,13 @@ from acs.sim.etd import RelinPolicy
 
 @dataclass(frozen=True, kw_only=True)
 class NonStiffRefresh:
-    """Skip refreshes of a non-stiff linear part that has not changed (module docstring)."""
+    """Refresh a non-stiff linear part only when it has changed (module docstring)."""
 
     stiff_limit: float = 0.1  #: ``h ||J||_1`` at or below which the step is non-stiff
     drift_limit: float = 0.01  #: predicted ``h ||J(x) - L||_1`` allowed without a refresh
     max_factor: float = 10.0  #: moves beyond this many times the thresholds always refresh
+    #: attitude change (rad, about ``2 |q - q_lin|``) beyond which the gate refreshes
+    d_attitude: float = 0.2
 
 
 def _norm1(A: np.ndarray) -> float:
@@ -66,6 +74,7 @@ class RefreshGate:
         rate_idx: np.ndarray,
         policy: RelinPolicy,
         gate: NonStiffRefresh | None,
+        quat: slice | None = None,
     ) -> None:
         self._jac, self._h = jac, float(h)
         self._angle_idx, self._rate_idx = angle_idx, rate_idx
@@ -74,8 +83,10 @@ class RefreshGate:
             [np.full(angle_idx.size, policy.d_angle), np.full(rate_idx.size, policy.d_rate)]
         )
         self._gate = gate
+        self._quat = quat
         self._active = gate is not None  # until a stiff linearisation is seen
         self._sens = np.zeros(self._idx.size)
+        self._have_sens = False
         self.n_skipped = 0  #: refreshes the thresholds asked for and the gate skipped
 
     @property
@@ -92,6 +103,9 @@ class RefreshGate:
         if self._h * _norm1(J0) > self._gate.stiff_limit:
             self._active = False  # stiff: the thresholds alone from now on
             return
+        if self._have_sens:
+            return
+        self._have_sens = True
         for k, i in enumerate(self._idx):
             d = 1e-6 * max(1.0, abs(float(x[i])))
             xp = np.array(x, dtype=float)
@@ -107,12 +121,15 @@ class RefreshGate:
         """The first row of ``X`` (states, one per row) at which to refresh, or None."""
         moved = np.abs(X[:, self._idx] - x_lin[self._idx])
         crossed = np.any(moved > self._thresholds, axis=1)
-        if not self._active or not np.any(crossed):
+        if not self._active:
             hits = np.flatnonzero(crossed)
             return int(hits[0]) if hits.size else None
         assert self._gate is not None
         far = np.any(moved > self._gate.max_factor * self._thresholds, axis=1)
-        need = crossed & (far | (moved @ self._sens > self._gate.drift_limit))
+        if self._quat is not None:
+            turned = 2.0 * np.linalg.norm(X[:, self._quat] - x_lin[self._quat], axis=1)
+            far |= turned > self._gate.d_attitude
+        need = far | (crossed & (moved @ self._sens > self._gate.drift_limit))
         hits = np.flatnonzero(need)
         end = int(hits[0]) if hits.size else X.shape[0]
         self.n_skipped += int(np.count_nonzero(crossed[:end]))

@@ -53,11 +53,13 @@ def test_stiff_plant_keeps_the_threshold_refreshes() -> None:
 def test_non_stiff_plant_skips_refreshes_within_accuracy(tmp_path: Path) -> None:
     from scipy.integrate import solve_ivp
 
-    plant, run = hub_panel_run(tmp_path, duration=100.0, step=0.05)
+    plant, run = hub_panel_run(tmp_path, duration=100.0, step=0.02)
     gated = simulate_open_loop(plant, run)
     plain = simulate_open_loop(plant, replace(run, refresh=None))
     assert plain.n_relinearisations > 100  # the hinge swing crosses the thresholds
-    assert gated.n_relinearisations <= 2 and gated.n_refresh_skipped > 100
+    # the gate refreshes as the attitude turns (0.2 rad: ~11 times in 100 s), not per swing
+    assert 5 * gated.n_relinearisations < plain.n_relinearisations
+    assert gated.n_refresh_skipped > 100
     dyn = plant_dynamics(plant)
     w = np.zeros(plant.layout.nw)
     ref = solve_ivp(
@@ -72,14 +74,15 @@ def test_non_stiff_plant_skips_refreshes_within_accuracy(tmp_path: Path) -> None
     L = plant.layout
     X_ref = ref.y.T
     X_ref[:, L.quat] /= np.linalg.norm(X_ref[:, L.quat], axis=1, keepdims=True)
-    for res, tol in ((gated, 2e-10), (plain, 2e-10)):
+    for res, tol in ((gated, 2e-11), (plain, 2e-11)):
         d_phi = np.max(np.abs(res.x[:, L.s.start] - X_ref[:, L.s.start]))
         d_att = np.max(attitude_error(res.x[:, L.quat], X_ref[:, L.quat]))
-        # Tolerance 2e-10 rad over 100 s: Basilisk's RK4 at 10 ms errs 1.5e-10 rad in the
-        # hinge angle on this case (bench_basilisk.py), the accuracy to match; measured here
-        # 1.4e-11 (hinge) and 1.6e-11 rad (attitude) with the gate (2.3e-12 and 8.2e-12 with
-        # the 261 refreshes of the thresholds alone), DOP853's own error
-        # ~1e-13. A gate that skipped refreshes the accuracy needs would exceed it.
+        # Tolerance 2e-11 rad over 100 s: Basilisk's RK4 at 10 ms errs 1.5e-10 rad (hinge)
+        # and 2.5e-11 rad (attitude) on this case (bench_basilisk.py), the accuracy to
+        # match; measured here 1.2e-12 and 1.0e-12 with the gate (20 refreshes), 1.4e-12 and
+        # 3.4e-13 with the 261 of the thresholds alone; DOP853's own error ~1e-13. A gate that
+        # skipped refreshes the accuracy needs would exceed it (one linearisation for the
+        # run at 2 ms: 1.5e-10 rad attitude error over 1000 s).
         assert d_phi < tol and d_att < tol, (d_phi, d_att)
 
 
