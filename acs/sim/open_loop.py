@@ -308,6 +308,7 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         gate=run.refresh,
         quat=L.quat,
     )
+    integ.jac = gate.jacobian  # the refresh's Jacobian, seen by the gate too
     t = np.arange(n_out + 1) * run.output_step
     X = np.empty((n_out + 1, L.nx))
     W = np.empty((n_out + 1, L.nw))

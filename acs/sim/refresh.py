@@ -87,6 +87,7 @@ class RefreshGate:
         self._active = gate is not None  # until a stiff linearisation is seen
         self._sens = np.zeros(self._idx.size)
         self._have_sens = False
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # (x, J(x)) of jacobian()
         self.n_skipped = 0  #: refreshes the thresholds asked for and the gate skipped
 
     @property
@@ -94,12 +95,22 @@ class RefreshGate:
         """The gate applies (the plant was non-stiff at the last refresh)."""
         return self._active
 
+    def jacobian(self, x: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """``J(x, w)``, kept for :meth:`linearised` (give it to the integrator as its
+        Jacobian: the refresh then costs one evaluation, not two)."""
+        J = np.asarray(self._jac(x, w), dtype=float)
+        self._last = (np.array(x, dtype=float), J)
+        return J
+
     def linearised(self, x: np.ndarray, w: np.ndarray) -> None:
         """After a refresh at ``x``: the stiffness test and the Jacobian's sensitivities."""
         if not self._active:
             return
         assert self._gate is not None
-        J0 = np.asarray(self._jac(x, w), dtype=float)
+        if self._last is not None and np.array_equal(self._last[0], x):
+            J0 = self._last[1]
+        else:
+            J0 = np.asarray(self._jac(x, w), dtype=float)
         if self._h * _norm1(J0) > self._gate.stiff_limit:
             self._active = False  # stiff: the thresholds alone from now on
             return
@@ -119,18 +130,17 @@ class RefreshGate:
 
     def first_needed(self, X: np.ndarray, x_lin: np.ndarray) -> int | None:
         """The first row of ``X`` (states, one per row) at which to refresh, or None."""
-        moved = np.abs(X[:, self._idx] - x_lin[self._idx])
-        crossed = np.any(moved > self._thresholds, axis=1)
+        moved = X[:, self._idx] - x_lin[self._idx]
+        np.abs(moved, out=moved)
+        crossed = (moved > self._thresholds).any(axis=1)
         if not self._active:
-            hits = np.flatnonzero(crossed)
-            return int(hits[0]) if hits.size else None
+            return int(crossed.argmax()) if crossed.any() else None
         assert self._gate is not None
-        far = np.any(moved > self._gate.max_factor * self._thresholds, axis=1)
+        need = (moved > self._gate.max_factor * self._thresholds).any(axis=1)
         if self._quat is not None:
-            turned = 2.0 * np.linalg.norm(X[:, self._quat] - x_lin[self._quat], axis=1)
-            far |= turned > self._gate.d_attitude
-        need = far | (crossed & (moved @ self._sens > self._gate.drift_limit))
-        hits = np.flatnonzero(need)
-        end = int(hits[0]) if hits.size else X.shape[0]
-        self.n_skipped += int(np.count_nonzero(crossed[:end]))
-        return int(hits[0]) if hits.size else None
+            dq = X[:, self._quat] - x_lin[self._quat]
+            need |= np.einsum("ij,ij->i", dq, dq) > (0.5 * self._gate.d_attitude) ** 2
+        need |= crossed & (moved @ self._sens > self._gate.drift_limit)
+        first = int(need.argmax()) if need.any() else None
+        self.n_skipped += int(np.count_nonzero(crossed[: X.shape[0] if first is None else first]))
+        return first
