@@ -14,8 +14,8 @@ the conservation test's initial state (bus rates ~1 deg/s, hinge swinging, two m
 excited), ``--duration`` s at ``--step`` s, output every 0.1 s. Prints wall time (median of
 ``--repeat``; the first run of the engine includes any compilation and is shown apart), the
 ratio, the real-time factor, the energy drift of each and their largest state difference.
-Basilisk is not installed here (``pip install bsk`` is not quick), so the peer is the old
-path. Not collected by pytest.
+The peer is the old path; the comparison with Basilisk is ``bench_basilisk.py``. Not
+collected by pytest.
 """
 
 from __future__ import annotations
