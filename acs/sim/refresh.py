@@ -43,7 +43,10 @@ from acs.sim.etd import RelinPolicy
 
 @dataclass(frozen=True, kw_only=True)
 class NonStiffRefresh:
-    """Refresh a non-stiff linear part only when it has changed (module docstring)."""
+    """When a non-stiff linear part is refreshed: a threshold crossing with a predicted
+    change ``h ||J(x) - L||_1 > drift_limit``, a move beyond ``max_factor`` times a
+    threshold, or an attitude turn beyond ``d_attitude``; applies while ``h ||J||_1 <=
+    stiff_limit`` (a stiff plant keeps the thresholds of :class:`acs.sim.etd.RelinPolicy`)."""
 
     stiff_limit: float = 0.1  #: ``h ||J||_1`` at or below which the step is non-stiff
     drift_limit: float = 0.01  #: predicted ``h ||J(x) - L||_1`` allowed without a refresh
