@@ -48,7 +48,11 @@ def run(args: argparse.Namespace) -> int:
     bar = ProgressBar("simulate", mode="never" if args.json else "auto", after=2.0)
     try:
         res = simulate_open_loop(
-            plant, run_, progress=lambda done, total: bar(done / max(total, 1))
+            plant,
+            run_,
+            progress=lambda done, total: bar(done / max(total, 1)),
+            # one line: is the right-hand side compiled for this run, and why
+            tell=lambda msg: print(f"acs simulate: {msg}", file=sys.stderr, flush=True),
         )
     except OpenLoopFailure as exc:
         print(f"acs simulate: simulation failed: {args.scenario}: {exc}", file=sys.stderr)
@@ -69,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         else None,
         "relinearisations": res.n_relinearisations,
         "compiled_rhs": res.compiled,
+        "compile": res.compile_decision.as_dict() if res.compile_decision else None,
         "warnings": list(plant.warnings)
         + [
             f"hinge {n!r} left its angle_limits at t = {t:g} s (no end stop is modelled)"

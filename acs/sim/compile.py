@@ -35,7 +35,7 @@ import subprocess
 import tempfile
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import casadi as ca
@@ -230,10 +230,19 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
         return f, False
     src = _generate(f)
     key = hashlib.sha256(src + opt.encode()).hexdigest()[:24]
-    out_dir = cache_dir()
-    so = out_dir / f"{f.name()}_{key}.so"
+    so = cache_dir() / f"{f.name()}_{key}.so"
     if so.exists():
         return ca.external(f.name(), str(so)), True
+    return _compile_source(f, src, key, cc=cc, opt=opt)
+
+
+def _compile_source(
+    f: ca.Function, src: bytes, key: str, *, cc: str, opt: str
+) -> tuple[ca.Function, bool]:
+    """Compile ``f``'s generated source ``src`` into the cache (size limit, remembered
+    failures, process group: the module notes); ``(external, True)`` or ``(f, False)``."""
+    out_dir = cache_dir()
+    so = out_dir / f"{f.name()}_{key}.so"
     size_mb = len(src) / 1e6
     limits = CompileLimits.for_source(len(src))
     if len(src) > limits.max_source_bytes:
@@ -288,3 +297,155 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
         )
         return f, False
     return ca.external(f.name(), str(so)), True
+
+
+# ---------------------------------------------------------------- compile only when it pays
+#: gcc CPU seconds per MB of casadi source, measured (docs/performance.md): ``-O2`` about
+#: 8.4 s/MB (issue 16: 712 CPU-s for the 85 MB right-hand side at 200 modes), ``-O1`` less.
+COMPILE_S_PER_MB = 8.5
+#: fixed cost of a compilation (driver, assembler, linker, loading the library), s
+COMPILE_BASE_S = 1.0
+#: compiled evaluations are about this many times faster than casadi's virtual machine
+#: (measured on the seed satellite's right-hand side, docs/performance.md)
+COMPILED_SPEEDUP = 4.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompileCost:
+    """The cost model of :func:`decide_compile`: ``compile_s = base_s + s_per_mb * MB``;
+    a compiled evaluation costs ``1 / speedup`` of one in the virtual machine."""
+
+    s_per_mb: float = COMPILE_S_PER_MB
+    base_s: float = COMPILE_BASE_S
+    speedup: float = COMPILED_SPEEDUP
+
+    def compile_s(self, source_bytes: float) -> float:
+        return self.base_s + self.s_per_mb * source_bytes / 1e6
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompileDecision:
+    """Whether a function is compiled for this run, and why (shown to the user).
+
+    Times are predictions (s): ``compile_s`` the compiler's, ``vm_s`` the run's evaluations
+    in casadi's virtual machine, ``compiled_s`` the same evaluations compiled."""
+
+    name: str
+    compiled: bool
+    reason: str
+    source_mb: float
+    evaluations: float
+    compile_s: float
+    vm_s: float
+    compiled_s: float
+
+    def message(self) -> str:
+        """The one line told to the user."""
+        what = "compiled" if self.compiled else "not compiled (casadi's virtual machine)"
+        return f"{self.name}: {what}: {self.reason}"
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "compiled": self.compiled,
+            "reason": self.reason,
+            "source_mb": round(self.source_mb, 3),
+            "evaluations": self.evaluations,
+            "predicted_compile_s": round(self.compile_s, 3),
+            "predicted_vm_s": round(self.vm_s, 3),
+            "predicted_compiled_s": round(self.compiled_s, 3),
+        }
+
+
+def decide_compile(
+    *, name: str, source_bytes: float, evaluations: float, vm_eval_s: float, cost: CompileCost
+) -> CompileDecision:
+    """Compile when the predicted compile time is below the predicted saving of this run:
+    ``cost.compile_s(source_bytes) < evaluations * vm_eval_s * (1 - 1 / cost.speedup)``
+    (a pure rule: the caller measures ``vm_eval_s``, one evaluation in the virtual machine)."""
+    vm = evaluations * vm_eval_s
+    comp = vm / cost.speedup
+    c = cost.compile_s(source_bytes)
+    pays = c < vm - comp
+    rel = "<" if pays else ">="
+    reason = (
+        f"predicted compile {c:.3g} s {rel} saving {vm - comp:.3g} s "
+        f"({evaluations:.3g} evaluations, {vm_eval_s * 1e3:.3g} ms each in the virtual "
+        f"machine, {source_bytes / 1e6:.3g} MB of C)"
+    )
+    return CompileDecision(
+        name=name,
+        compiled=pays,
+        reason=reason,
+        source_mb=source_bytes / 1e6,
+        evaluations=evaluations,
+        compile_s=c,
+        vm_s=vm,
+        compiled_s=comp,
+    )
+
+
+def vm_eval_seconds(f: ca.Function, args: tuple[object, ...], *, repeat: int = 3) -> float:
+    """One evaluation of ``f`` in casadi's virtual machine (s): the best of ``repeat`` after
+    a warm-up (process CPU time, so a loaded machine does not inflate it much)."""
+    f(*args)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.process_time()
+        f(*args)
+        best = min(best, time.process_time() - t0)
+    return max(best, 1e-7)
+
+
+def _not_compiled(name: str, reason: str, evaluations: float) -> CompileDecision:
+    return CompileDecision(
+        name=name,
+        compiled=False,
+        reason=reason,
+        source_mb=0.0,
+        evaluations=evaluations,
+        compile_s=0.0,
+        vm_s=0.0,
+        compiled_s=0.0,
+    )
+
+
+def compile_if_it_pays(
+    f: ca.Function,
+    *,
+    opt: str,
+    evaluations: float,
+    probe: tuple[object, ...],
+    cost: CompileCost | None = None,
+) -> tuple[ca.Function, bool, CompileDecision]:
+    """:func:`compile_function` for a run of ``evaluations`` calls of ``f``, only when it pays.
+
+    A library already in the cache is used at once (its compilation is paid). Otherwise
+    :func:`decide_compile` on the source size and one evaluation in the virtual machine
+    (timed at ``probe``, the arguments); generating the source costs little beside
+    compiling it (0.6 s for the 8.6 MB right-hand side at 200 modes). ``ACS_COMPILE=always`` compiles whenever :func:`compile_function` would."""
+    cost = cost or CompileCost()
+    name = f.name()
+    cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+    if os.environ.get("ACS_NO_COMPILE"):
+        return f, False, _not_compiled(name, "ACS_NO_COMPILE is set", evaluations)
+    if cc is None:
+        return f, False, _not_compiled(name, "no C compiler found", evaluations)
+    always = os.environ.get("ACS_COMPILE", "").strip().lower() == "always"
+    vm_eval = vm_eval_seconds(f, probe)
+    src = _generate(f)
+    key = hashlib.sha256(src + opt.encode()).hexdigest()[:24]
+    so = cache_dir() / f"{name}_{key}.so"
+    d = decide_compile(
+        name=name, source_bytes=len(src), evaluations=evaluations, vm_eval_s=vm_eval, cost=cost
+    )
+    if so.exists():
+        d = replace(d, compiled=True, reason=f"compiled earlier (cache {so.parent})")
+        return ca.external(name, str(so)), True, d
+    if not d.compiled and not always:
+        return f, False, d
+    g, ok = _compile_source(f, src, key, cc=cc, opt=opt)
+    if not ok:
+        d = replace(d, compiled=False, reason=f"not compiled after all (warning above); {d.reason}")
+    elif always and not d.compiled:
+        d = replace(d, compiled=True, reason=f"ACS_COMPILE=always ({d.reason})")
+    return g, ok, d

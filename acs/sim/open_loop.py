@@ -16,6 +16,7 @@ from acs.errors import AcsInputError, AcsNumericalError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
 from acs.sim.budget import check_budget
+from acs.sim.compile import CompileDecision
 from acs.sim.etd import RelinPolicy
 from acs.sim.integrator import IntervalIntegrator, Segment
 from acs.sim.plant_dynamics import PlantDynamics, plant_dynamics
@@ -75,6 +76,8 @@ class OpenLoopResult:
     limit_crossings: dict[str, float] = field(default_factory=dict)
     #: the whole step loop runs compiled (long runs, see :data:`COMPILE_MIN_STEPS`)
     compiled_loop: bool = False
+    #: why the right-hand side is (not) compiled for this run (acs.sim.compile)
+    compile_decision: CompileDecision | None = None
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """Named columns for CSV output."""
@@ -232,7 +235,9 @@ def _limit_crossings(plant: NonlinearPlant, X: np.ndarray, t: np.ndarray) -> dic
     return crossings
 
 
-def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None) -> OpenLoopResult:
+def simulate_open_loop(
+    plant: NonlinearPlant, run: OpenLoopRun, *, progress=None, tell=None
+) -> OpenLoopResult:
     """Integrate ``plant`` from ``run.x0`` (ETDRK4, compiled right-hand side).
 
     Segment boundaries must fall on the output grid (they are checked) so that the
@@ -240,12 +245,17 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
     (:data:`STEPS_PER_CALL` steps); the linear part is refreshed at the first output sample
     where the hinge angles or rates have moved past ``run.policy`` (the rest of that call
     is recomputed from there), so the refresh points are those of one call per sample.
+    The right-hand side is compiled only when that pays for this run's number of steps
+    (:func:`acs.sim.compile.compile_if_it_pays`); ``tell(message)`` hears the decision.
     """
     L = plant.layout
     n_out = int(round(run.duration / run.output_step))  # the grid: checked by OpenLoopRun
     sub = max(1, int(np.ceil(run.output_step / run.step - 1e-9)))
-    dyn = plant_dynamics(plant)
     h = run.output_step / sub
+    # ETDRK4: four right-hand-side evaluations per step (acs.sim.etd.etd_step)
+    dyn = plant_dynamics(plant, rhs_evaluations=4.0 * n_out * sub)
+    if tell is not None and dyn.decision is not None:
+        tell(dyn.decision.message())  # before the run: whether it waits for a compiler
     per_call = max(1, min(n_out, STEPS_PER_CALL // sub))
     integ = _engine(dyn, h=h, n_steps=per_call * sub, compile=n_out * sub >= COMPILE_MIN_STEPS)
     angle_idx = np.arange(L.s.start, L.s.start + L.nh)
@@ -291,4 +301,5 @@ def simulate_open_loop(plant: NonlinearPlant, run: OpenLoopRun, *, progress=None
         n_relinearisations=integ.n_relin,
         compiled=dyn.compiled,
         compiled_loop=integ.compiled,
+        compile_decision=dyn.decision,
     )

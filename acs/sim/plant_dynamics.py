@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.compile import compile_function
+from acs.sim.compile import CompileDecision, compile_function, compile_if_it_pays
 
 
 @dataclass(frozen=True)
@@ -24,6 +24,8 @@ class PlantDynamics:
     jac: ca.Function  #: (x, w) -> d x_dot / d x (exact; evaluated rarely)
     compiled: bool
     f_graph: ca.Function  #: the uncompiled, code-generable form of ``f``
+    #: why ``f`` is (not) compiled, when the caller gave its number of evaluations
+    decision: CompileDecision | None = None
 
 
 def ldl_solver(n: int) -> ca.Function:
@@ -63,7 +65,24 @@ def ldl_solver(n: int) -> ca.Function:
     return ca.Function(f"acs_ldl_solve_{n}", [M, r], [ca.vertcat(*u)], {"cse": True})
 
 
-def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantDynamics:
+#: Above this many speeds the mass-matrix solve is casadi's sparse LDL (an MX node) instead of
+#: :func:`ldl_solver`'s scalar code: the scalar form has ``n^3/6`` operations to build in Python
+#: and to compile (at 207 speeds, 200 modes: 94 s to build, most of an 86 MB C source), while
+#: the MX node is built at once and is also the faster one in the virtual machine (1.4 ms
+#: per evaluation at 207 speeds; at 57 speeds 0.13 ms against 0.23 ms for the scalar form).
+SCALAR_LDL_MAX_SPEEDS = 64
+
+
+def plant_dynamics(
+    plant: NonlinearPlant, *, compile_rhs: bool = True, rhs_evaluations: float | None = None
+) -> PlantDynamics:
+    """The plant's fast callables (module notes).
+
+    ``rhs_evaluations``: how many right-hand-side evaluations the caller expects (an
+    open-loop run: four per ETDRK4 step). Given, the right-hand side is compiled only when
+    the predicted compile time is below the predicted saving
+    (:func:`acs.sim.compile.compile_if_it_pays`); ``None`` compiles whenever a compiler is
+    available (closed-loop verification, whose runs are long and cached)."""
     L = plant.layout
     x = ca.SX.sym("x", L.nx)
     w = ca.SX.sym("w", L.nw)
@@ -75,7 +94,10 @@ def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantD
     wm = ca.MX.sym("w", L.nw)
     f_mr = ca.Function(f"acs_mass_rhs_{L.nx}", [x, w], [M, rhs])
     Mm, rm = f_mr(xm, wm)
-    u_dot = ldl_solver(L.nu)(Mm, rm)
+    if L.nu <= SCALAR_LDL_MAX_SPEEDS:
+        u_dot = ldl_solver(L.nu)(Mm, rm)
+    else:
+        u_dot = ca.solve(Mm, rm, "ldl")
     kin_x = plant.f_kin(x, w)[0]
     f_k = ca.Function("acs_kin", [x, w], [kin_x])
     kin = f_k(xm, wm)
@@ -83,9 +105,27 @@ def plant_dynamics(plant: NonlinearPlant, *, compile_rhs: bool = True) -> PlantD
     nq = 4 + L.ns  # kinematic rows before the speeds: quaternion and shape coordinates
     xdot = ca.vertcat(kin[:nq], u_dot, kin[nq:])
     f_graph = ca.Function("acs_xdot", [xm, wm], [xdot])
-    f, compiled = compile_function(f_graph, opt="-O2") if compile_rhs else (f_graph, False)
+    decision = None
+    if not compile_rhs:
+        f, compiled = f_graph, False
+    elif rhs_evaluations is None:
+        f, compiled = compile_function(f_graph, opt="-O2")
+    else:
+        f, compiled, decision = compile_if_it_pays(
+            f_graph, opt="-O2", evaluations=rhs_evaluations, probe=_probe_point(plant)
+        )
     Mv, Jg = f_g(xm, wm, u_dot)
     J_u = -ca.solve(Mv, Jg, "lapacklu")
     J = ca.vertcat(J_kin[:nq, :], J_u, J_kin[nq:, :])
     jac = ca.Function("acs_jac", [xm, wm], [J])
-    return PlantDynamics(f=f, jac=jac, compiled=compiled, f_graph=f_graph)
+    return PlantDynamics(f=f, jac=jac, compiled=compiled, f_graph=f_graph, decision=decision)
+
+
+def _probe_point(plant: NonlinearPlant) -> tuple[list[float], list[float]]:
+    """A valid state and input to time an evaluation at (identity attitude, at rest)."""
+    L = plant.layout
+    x = [0.0] * L.nx
+    x[L.quat.start] = 1.0
+    x[L.orbit.start] = 7.0e6  # a circular orbit, away from the Earth's singular centre
+    x[L.orbit.start + 4] = 7.5e3
+    return x, [0.0] * L.nw
