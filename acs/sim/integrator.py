@@ -70,6 +70,25 @@ def interval_segments(dt: float, delay: float, h_max: float) -> tuple[Segment, .
 _COMPILED: Memo[tuple[ca.Function, bool]] = Memo("sim.compiled_intervals", maxsize=16)
 
 
+#: Above this many states the steps of an interval are a chain of calls of the step function
+#: instead of a ``mapaccum``: casadi's ``mapaccum`` repeats every non-accumulated input for
+#: each step, which at 415 states (200 modes; eight 415 x 415 matrices, 40 steps) costs 9.5 s
+#: to build and 4 s at the first call, against 6 ms and 0.19 s for the chain (the same step
+#: function on the same numbers: bit-identical states). Smaller models keep the ``mapaccum``
+#: (and their compiled code in the cache).
+UNROLL_MIN_STATES = 200
+
+
+def _unrolled(step: ca.Function, x0: ca.MX, W: ca.MX, mats: list[ca.MX]) -> ca.MX:
+    """``step`` applied column by column of ``W`` from ``x0``, the matrices passed once:
+    the states after every step (what ``step.mapaccum`` returns)."""
+    y, cols = x0, []
+    for j in range(W.shape[1]):
+        y = step(y, W[:, j], *mats)
+        cols.append(y)
+    return ca.horzcat(*cols)
+
+
 class IntervalIntegrator:
     """Integrates one controller interval in one casadi call.
 
@@ -156,8 +175,12 @@ class IntervalIntegrator:
         cols = []
         j = 0
         for seg in segments:
-            F = step.mapaccum(f"etd_{seg.n}", seg.n, [0], [0])
-            X = F(xs, W[:, j : j + seg.n], *consts[round(seg.h, 15)])
+            mats = consts[round(seg.h, 15)]
+            if self.nx > UNROLL_MIN_STATES:
+                X = _unrolled(step, xs, W[:, j : j + seg.n], mats)
+            else:
+                F = step.mapaccum(f"etd_{seg.n}", seg.n, [0], [0])
+                X = F(xs, W[:, j : j + seg.n], *mats)
             cols.append(X)
             xs = X[:, -1]
             j += seg.n
