@@ -13,15 +13,53 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import casadi as ca
+import numpy as np
 
 from acs.model.nonlinear import NonlinearPlant
 from acs.sim.compile import CompileDecision, compile_function, compile_if_it_pays
 
 
+class ForwardJacobian:
+    """``(x, w) -> d x_dot / d x`` by forward-mode AD evaluated numerically, :data:`DIRECTIONS`
+    seed columns per call, for large models (more than :data:`SCALAR_LDL_MAX_SPEEDS` speeds).
+
+    The speed rows are ``-M^-1 d(M a - rhs)/dx`` at ``a = u_dot``, as the symbolic Jacobian
+    of :func:`plant_dynamics` (exact to round-off, the same derivative), but no symbolic
+    ``nu x nx`` Jacobian is built: at 200 modes that took 13-27 s (its AD on the whole mass
+    matrix and right-hand side), a ``DIRECTIONS``-direction forward derivative a fraction of
+    it; evaluating it costs about ``nx`` right-hand sides (a relinearisation, rare)."""
+
+    DIRECTIONS = 16
+
+    def __init__(
+        self, *, f: ca.Function, f_mass: ca.Function, g: ca.Function, f_kin: ca.Function, nq: int
+    ) -> None:
+        self.f, self.f_mass, self.g, self.f_kin, self.nq = f, f_mass, g, f_kin, nq
+        self.nx, self.nw, self.nu = g.size1_in(0), g.size1_in(1), g.size1_in(2)
+        self._fwd = g.forward(self.DIRECTIONS)
+
+    def __call__(self, x, w) -> np.ndarray:  # noqa: ANN001
+        x = np.asarray(x, dtype=float).ravel()
+        w = np.asarray(w, dtype=float).ravel()
+        nq, nu, nx, k = self.nq, self.nu, self.nx, self.DIRECTIONS
+        a = np.asarray(self.f(x, w)).ravel()[nq : nq + nu]
+        g0 = self.g(x, w, a)
+        Jg = np.empty((nu, nx))
+        zw, za = np.zeros((self.nw, k)), np.zeros((nu, k))
+        for j0 in range(0, nx, k):
+            n = min(k, nx - j0)
+            seed = np.zeros((nx, k))
+            seed[j0 + np.arange(n), np.arange(n)] = 1.0
+            Jg[:, j0 : j0 + n] = np.asarray(self._fwd(x, w, a, g0, seed, zw, za))[:, :n]
+        J_u = -np.linalg.solve(np.asarray(self.f_mass(x, w)), Jg)
+        J_kin = np.asarray(self.f_kin(x, w)[1])
+        return np.vstack([J_kin[:nq], J_u, J_kin[nq:]])
+
+
 @dataclass(frozen=True)
 class PlantDynamics:
     f: ca.Function  #: (x, w) -> x_dot, compiled when a C compiler is available
-    jac: ca.Function  #: (x, w) -> d x_dot / d x (exact; evaluated rarely)
+    jac: ca.Function | ForwardJacobian  #: (x, w) -> d x_dot / d x (exact; evaluated rarely)
     compiled: bool
     f_graph: ca.Function  #: the uncompiled, code-generable form of ``f``
     #: why ``f`` is (not) compiled, when the caller gave its number of evaluations
@@ -89,7 +127,6 @@ def plant_dynamics(
     M, rhs = plant.f_mass_rhs(x, w)
     a = ca.SX.sym("a", L.nu)
     g = M @ a - rhs
-    f_g = ca.Function("acs_resid_jac", [x, w, a], [M, ca.jacobian(g, x)])
     xm = ca.MX.sym("x", L.nx)
     wm = ca.MX.sym("w", L.nw)
     f_mr = ca.Function(f"acs_mass_rhs_{L.nx}", [x, w], [M, rhs])
@@ -114,10 +151,17 @@ def plant_dynamics(
         f, compiled, decision = compile_if_it_pays(
             f_graph, opt="-O2", evaluations=rhs_evaluations, probe=_probe_point(plant)
         )
-    Mv, Jg = f_g(xm, wm, u_dot)
-    J_u = -ca.solve(Mv, Jg, "lapacklu")
-    J = ca.vertcat(J_kin[:nq, :], J_u, J_kin[nq:, :])
-    jac = ca.Function("acs_jac", [xm, wm], [J])
+    if L.nu > SCALAR_LDL_MAX_SPEEDS:
+        g_fun = ca.Function("acs_resid", [x, w, a], [g])
+        jac = ForwardJacobian(
+            f=f, f_mass=ca.Function("acs_mass", [x, w], [M]), g=g_fun, f_kin=plant.f_kin, nq=nq
+        )
+    else:
+        f_g = ca.Function("acs_resid_jac", [x, w, a], [M, ca.jacobian(g, x)])
+        Mv, Jg = f_g(xm, wm, u_dot)
+        J_u = -ca.solve(Mv, Jg, "lapacklu")
+        J = ca.vertcat(J_kin[:nq, :], J_u, J_kin[nq:, :])
+        jac = ca.Function("acs_jac", [xm, wm], [J])
     return PlantDynamics(f=f, jac=jac, compiled=compiled, f_graph=f_graph, decision=decision)
 
 
