@@ -104,6 +104,9 @@ class IntervalIntegrator:
         Code-generable form of ``f``; with ``compile`` the whole interval function is
         generated as C and compiled (:func:`acs.sim.compile.compile_function`, cached on disk
         by source hash). Without a C compiler the casadi graph is used (same results).
+    unroll
+        The steps as a chain of calls of the step function rather than a ``mapaccum``
+        (:data:`UNROLL_MIN_STATES`; bit-identical states). Default: above that many states.
     cache_key, cache_owner
         Content key of ``f_graph`` and ``segments`` (given the ``cache_owner`` object, e.g. the
         plant, matched by identity): the compiled function is then also kept in this
@@ -121,6 +124,7 @@ class IntervalIntegrator:
         method: IntegrationMethod = IntegrationMethod.ETDRK4,
         cache_key: Hashable | None = None,
         cache_owner: object | None = None,
+        unroll: bool | None = None,
     ) -> None:
         if method is IntegrationMethod.ETD2RK:
             self._names, self._step_fn, self._consts_fn = ETD2RK_MATRICES, etd2_step, etd2_constants
@@ -134,6 +138,8 @@ class IntervalIntegrator:
         self.n_steps = sum(s.n for s in segments)
         self.h_values = tuple(sorted({round(s.h, 15) for s in segments}))
         self.compiled = False
+        #: the steps as a chain of calls, not a mapaccum (default: above UNROLL_MIN_STATES)
+        self.unroll = self.nx > UNROLL_MIN_STATES if unroll is None else bool(unroll)
         self._f, self._f_graph = f, f_graph
         if compile and f_graph is not None:
 
@@ -176,7 +182,7 @@ class IntervalIntegrator:
         j = 0
         for seg in segments:
             mats = consts[round(seg.h, 15)]
-            if self.nx > UNROLL_MIN_STATES:
+            if self.unroll:
                 X = _unrolled(step, xs, W[:, j : j + seg.n], mats)
             else:
                 F = step.mapaccum(f"etd_{seg.n}", seg.n, [0], [0])

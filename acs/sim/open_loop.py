@@ -165,8 +165,16 @@ def _engine(dyn: PlantDynamics, *, h: float, n_steps: int, compile: bool) -> Int
     relinearisation), the steps a ``mapaccum`` loop compiled to C with the right-hand side
     when a compiler is available (acs.sim.compile)."""
     segments = (Segment(n=n_steps, h=h, which=1),)
+    # a chain of step calls: a mapaccum would repeat the eight nx x nx matrices for each of
+    # the call's steps (hundreds at small steps: 8 x 181^2 x 123 doubles = 260 MB per call
+    # for eight appendages); the states are bit-identical (acs.sim.integrator)
     return IntervalIntegrator(
-        dyn.f, dyn.jac, segments, f_graph=dyn.f_graph, compile=compile and dyn.compiled
+        dyn.f,
+        dyn.jac,
+        segments,
+        f_graph=dyn.f_graph,
+        compile=compile and dyn.compiled,
+        unroll=True,
     )
 
 

@@ -97,12 +97,19 @@ def test_sparse_ldl_and_forward_jacobian_equal_the_small_model_paths(plant, monk
 
 def test_unrolled_interval_is_bit_identical_to_mapaccum(plant, monkeypatch):
     monkeypatch.setenv("ACS_NO_COMPILE", "1")
-    run = replace(_run(plant), duration=0.2)
-    x_map = simulate_open_loop(plant, run).x
-    monkeypatch.setattr(integrator, "UNROLL_MIN_STATES", 0)
-    x_chain = simulate_open_loop(plant, run).x
+    dyn = pdyn.plant_dynamics(plant, compile_rhs=False)
+    run = _run(plant)
+    segs = (integrator.Segment(n=7, h=0.001, which=0), integrator.Segment(n=30, h=0.0025, which=1))
+    out = []
+    for unroll in (False, True):
+        integ = integrator.IntervalIntegrator(dyn.f, dyn.jac, segs, unroll=unroll)
+        assert integ.unroll is unroll
+        integ.W[:] = run.segments[0].w
+        integ.relinearise(run.x0, integ.W[0])
+        out.append(integ.advance(run.x0).copy())
     # the same step function on the same numbers, only called differently
-    np.testing.assert_array_equal(x_chain, x_map)
+    np.testing.assert_array_equal(out[1], out[0])
+    assert np.max(np.abs(out[0][-1] - run.x0)) > 0  # it moved
 
 
 def test_cli_says_whether_it_compiles(tmp_path, capsys, monkeypatch):
