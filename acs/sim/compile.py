@@ -422,7 +422,8 @@ def compile_if_it_pays(
     A library already in the cache is used at once (its compilation is paid). Otherwise
     :func:`decide_compile` on the source size and one evaluation in the virtual machine
     (timed at ``probe``, the arguments); generating the source costs little beside
-    compiling it (0.6 s for the 8.6 MB right-hand side at 200 modes). ``ACS_COMPILE=always`` compiles whenever :func:`compile_function` would."""
+    compiling it (0.6 s for the 8.6 MB right-hand side at 200 modes).
+    ``ACS_COMPILE=always`` compiles whenever :func:`compile_function` would."""
     cost = cost or CompileCost()
     name = f.name()
     cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
