@@ -237,14 +237,17 @@ def compile_function(f: ca.Function, *, opt: str = "-O1") -> tuple[ca.Function, 
 
 
 def _compile_source(
-    f: ca.Function, src: bytes, key: str, *, cc: str, opt: str
+    f: ca.Function, src: bytes, key: str, *, cc: str, opt: str, max_timeout_s: float = math.inf
 ) -> tuple[ca.Function, bool]:
     """Compile ``f``'s generated source ``src`` into the cache (size limit, remembered
-    failures, process group: the module notes); ``(external, True)`` or ``(f, False)``."""
+    failures, process group: the module notes); ``(external, True)`` or ``(f, False)``.
+    ``max_timeout_s`` lowers the time limit (a compilation worth at most that much)."""
     out_dir = cache_dir()
     so = out_dir / f"{f.name()}_{key}.so"
     size_mb = len(src) / 1e6
     limits = CompileLimits.for_source(len(src))
+    if max_timeout_s < limits.timeout_s:
+        limits = replace(limits, timeout_s=max_timeout_s)
     if len(src) > limits.max_source_bytes:
         _warn(
             f"{f.name()}: C source {size_mb:.1f} MB exceeds ACS_COMPILE_MAX_MB = "
@@ -300,9 +303,11 @@ def _compile_source(
 
 
 # ---------------------------------------------------------------- compile only when it pays
-#: gcc CPU seconds per MB of casadi source, measured (docs/performance.md): ``-O2`` about
-#: 8.4 s/MB (issue 16: 712 CPU-s for the 85 MB right-hand side at 200 modes), ``-O1`` less.
-COMPILE_S_PER_MB = 8.5
+#: gcc ``-O2`` CPU seconds per MB squared of casadi source: the time grows about as the
+#: square of the size (one large function per casadi function; docs/performance.md),
+#: measured here on three right-hand sides: 0.52 MB 5.2 CPU-s (seed), 1.03 MB 29.7 CPU-s
+#: (eight appendages), 2.12 MB 133.9 CPU-s (50 modes): 19, 28 and 30 s/MB^2.
+COMPILE_S_PER_MB2 = 30.0
 #: fixed cost of a compilation (driver, assembler, linker, loading the library), s
 COMPILE_BASE_S = 1.0
 #: compiled evaluations are about this many times faster than casadi's virtual machine
@@ -312,15 +317,15 @@ COMPILED_SPEEDUP = 4.0
 
 @dataclass(frozen=True, kw_only=True)
 class CompileCost:
-    """The cost model of :func:`decide_compile`: ``compile_s = base_s + s_per_mb * MB``;
-    a compiled evaluation costs ``1 / speedup`` of one in the virtual machine."""
+    """The cost model of :func:`decide_compile`: ``compile_s = base_s + s_per_mb2 * MB^2``
+    (CPU-s); a compiled evaluation costs ``1 / speedup`` of one in the virtual machine."""
 
-    s_per_mb: float = COMPILE_S_PER_MB
+    s_per_mb2: float = COMPILE_S_PER_MB2
     base_s: float = COMPILE_BASE_S
     speedup: float = COMPILED_SPEEDUP
 
     def compile_s(self, source_bytes: float) -> float:
-        return self.base_s + self.s_per_mb * source_bytes / 1e6
+        return self.base_s + self.s_per_mb2 * (source_bytes / 1e6) ** 2
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -444,7 +449,10 @@ def compile_if_it_pays(
         return ca.external(name, str(so)), True, d
     if not d.compiled and not always:
         return f, False, d
-    g, ok = _compile_source(f, src, key, cc=cc, opt=opt)
+    # a compilation that takes longer than this run's saving does not pay: stopped there
+    # (and remembered; a longer run, with a larger limit, tries again)
+    limit = math.inf if always else max(10.0, 2.0 * (d.vm_s - d.compiled_s))
+    g, ok = _compile_source(f, src, key, cc=cc, opt=opt, max_timeout_s=limit)
     if not ok:
         d = replace(d, compiled=False, reason=f"not compiled after all (warning above); {d.reason}")
     elif always and not d.compiled:

@@ -40,7 +40,7 @@ def _function() -> ca.Function:
     return ca.Function("acs_test_pays", [x], [ca.sin(x) * x[0] + ca.dot(x, x)])
 
 
-COST = CompileCost(s_per_mb=10.0, base_s=1.0, speedup=4.0)
+COST = CompileCost(s_per_mb2=10.0, base_s=1.0, speedup=4.0)
 
 
 def test_rule_threshold_is_the_saving():
@@ -57,10 +57,10 @@ def test_rule_threshold_is_the_saving():
 
 
 def test_rule_scales_with_source_size():
-    # the same run pays for a small source, not for a ten times larger one
+    # the same run pays for a small source, not for a three times larger one (MB^2 model)
     args = {"name": "f", "evaluations": 1e5, "vm_eval_s": 1e-3, "cost": COST}
-    assert decide_compile(source_bytes=5e6, **args).compiled  # 51 s < 75 s
-    assert not decide_compile(source_bytes=50e6, **args).compiled  # 501 s >= 75 s
+    assert decide_compile(source_bytes=2e6, **args).compiled  # 41 s < 75 s
+    assert not decide_compile(source_bytes=3e6, **args).compiled  # 91 s >= 75 s
 
 
 def test_short_run_is_not_compiled_and_says_why(tmp_path, monkeypatch):
@@ -114,3 +114,21 @@ def test_cached_library_is_used_without_a_decision(tmp_path, monkeypatch):
     x = [0.1, 0.2, 0.3]
     # compiled C and casadi's VM: same IEEE operations (no fast-math) -> equal to round-off
     np.testing.assert_allclose(np.array(g(x)), np.array(f(x)), rtol=1e-15, atol=0)
+
+
+def test_compiler_time_limit_is_the_saving(tmp_path, monkeypatch):
+    import acs.sim.compile as comp
+
+    _fake_cc(tmp_path, monkeypatch)
+    seen = {}
+
+    def fake_compile(f, src, key, *, cc, opt, max_timeout_s):  # noqa: ANN001
+        seen["limit"] = max_timeout_s
+        return f, False
+
+    monkeypatch.setattr(comp, "_compile_source", fake_compile)
+    monkeypatch.setattr(comp, "vm_eval_seconds", lambda f, args: 1e-3)
+    # 1e6 evaluations of 1 ms: VM 1000 s, compiled 250 s, saving 750 s; the compiler may
+    # take twice the saving (wall time on a loaded machine), no more
+    compile_if_it_pays(_function(), opt="-O1", evaluations=1e6, probe=([0.0] * 3,), cost=COST)
+    assert seen["limit"] == pytest.approx(1500.0)
