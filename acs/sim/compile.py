@@ -311,8 +311,9 @@ COMPILE_S_PER_MB2 = 30.0
 #: fixed cost of a compilation (driver, assembler, linker, loading the library), s
 COMPILE_BASE_S = 1.0
 #: compiled evaluations are about this many times faster than casadi's virtual machine
-#: (measured on the seed satellite's right-hand side, docs/performance.md)
-COMPILED_SPEEDUP = 4.0
+#: (measured on right-hand sides with the scalar LDL solve: seed 2.6, 50 modes 2.9; with
+#: casadi's sparse LDL node, eight appendages: 1.14, see acs.sim.plant_dynamics)
+COMPILED_SPEEDUP = 2.5
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.compile import CompileDecision, compile_function, compile_if_it_pays
+from acs.sim.compile import CompileCost, CompileDecision, compile_function, compile_if_it_pays
 
 
 class ForwardJacobian:
@@ -148,8 +148,10 @@ def plant_dynamics(
     elif rhs_evaluations is None:
         f, compiled = compile_function(f_graph, opt="-O2")
     else:
+        # compiled, the sparse LDL node is barely faster (eight appendages: 1.14x)
+        cost = CompileCost(speedup=1.2) if L.nu > SCALAR_LDL_MAX_SPEEDS else CompileCost()
         f, compiled, decision = compile_if_it_pays(
-            f_graph, opt="-O2", evaluations=rhs_evaluations, probe=_probe_point(plant)
+            f_graph, opt="-O2", evaluations=rhs_evaluations, probe=_probe_point(plant), cost=cost
         )
     if L.nu > SCALAR_LDL_MAX_SPEEDS:
         g_fun = ca.Function("acs_resid", [x, w, a], [g])
