@@ -10,6 +10,11 @@ disk tier of :mod:`acs.memo` (the in-process memos in front of it save the code 
 
 Compilation must pay for itself (docs/performance.md):
 
+* a caller that knows its number of evaluations (``acs simulate``) compiles only when the
+  predicted compile time is below the predicted saving (:func:`compile_if_it_pays`,
+  :func:`decide_compile`: gcc time ~ the square of the source size, the saving from one
+  evaluation timed in the virtual machine), and says which it chose (:class:`CompileDecision`);
+
 * a source above ``ACS_COMPILE_MAX_MB`` (default :data:`DEFAULT_MAX_SOURCE_MB`) is not
   compiled: ``gcc -O2`` needs about 8 CPU-s per MB of casadi source and GBs of memory, more
   than the runs it would serve;

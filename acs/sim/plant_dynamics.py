@@ -6,6 +6,9 @@
 code-generated again inside larger functions (the integrator's compiled step blocks).
 ``jac(x, w)`` is its exact Jacobian, ``-M^-1 d(M a - rhs)/dx`` at ``a = u_dot`` for the
 speed rows, from casadi's automatic differentiation (uncompiled: it is evaluated rarely).
+Above :data:`SCALAR_LDL_MAX_SPEEDS` speeds the solve is casadi's sparse LDL node and the
+Jacobian forward-mode AD evaluated numerically (:class:`ForwardJacobian`): building the
+scalar forms grows as ``n^3`` and ``n x nx`` (minutes at 200 modes).
 """
 
 from __future__ import annotations
