@@ -109,6 +109,7 @@ class Engine:
         self._client: Any = None
         self._cluster: Any = None
         self._shared: dict[int, Any] = {}
+        self._batches = 0  # numbers every run's keys: an earlier run's may not be forgotten yet
 
     @property
     def local(self) -> bool:
@@ -177,8 +178,9 @@ class Engine:
             # seconds of work, and every worker then evaluates the same object)
             self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
         shared = self._shared[id(ev)][1]
+        self._batches += 1
         futures = [
-            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}-{id(todo)}",
+            client.submit(task, k, v, shared, key=f"acs-sample-{k}-{id(task)}-{self._batches}",
                           pure=False)
             for k, v in todo
         ]  # fmt: skip
@@ -208,6 +210,15 @@ class Engine:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def run_points(engine: Engine, task: Task, points: Iterable[tuple[float, ...]]) -> list[Row]:
+    """The rows of ``points`` (parameter values), in their order, through ``engine``
+    (numbered from 0 in the order given)."""
+    rows: dict[int, Row] = {}
+    todo = [(k, tuple(map(float, x))) for k, x in enumerate(points)]
+    engine.run(task, todo, on_row=lambda r: rows.__setitem__(r["sample"], r))
+    return [rows[k] for k in range(len(todo))]
 
 
 def run_samples(
@@ -262,4 +273,4 @@ class Progress:
         self.write(f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s")
 
 
-__all__ = ["Engine", "Progress", "Row", "Task", "run_samples"]
+__all__ = ["Engine", "Progress", "Row", "Task", "run_points", "run_samples"]

@@ -43,12 +43,16 @@ class Statistics:
 @dataclass(frozen=True, kw_only=True)
 class WorstCaseSettings:
     """The worst-case search (:mod:`acs.campaign.worst`): which requirement values, how many
-    of the worst samples start a local search besides the box corners, and its budget."""
+    of the worst samples start a local search besides the box corners, the budget of each
+    local search, and of the global phase (differential evolution: ``global_evaluations``
+    evaluations of ``population`` members, 0: automatic; ``global_evaluations = 0``: none)."""
 
     requirements: tuple[str, ...] = ()
     starts: int = 3
     corners: bool = True
     max_evaluations: int = 60
+    global_evaluations: int = 1000
+    population: int = 0
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -250,51 +250,55 @@ def _print_summary(s: dict) -> None:
 
 def _worst_cases(c, ev, rows, out: Path, task, engine) -> None:  # noqa: ANN001
     """The ``[worst_case]`` search of each named requirement (:mod:`acs.campaign.worst`):
-    the corners through the engine (in parallel on a cluster), the local searches here."""
+    the corners and the global phase's generations through the engine (in parallel on a
+    cluster; every point evaluated once for all the requirements), the local searches here."""
     import math
+    import zlib
 
     import numpy as np
 
-    from acs.campaign.statistics import spearman
-    from acs.campaign.worst import box_corners, sensitivity_corner, worst_case
+    from acs.campaign.engine import run_points
+    from acs.campaign.worst import GlobalSearch, box_corners, periodic_parameters, worst_case
     from acs.io.campaign_results import write_json
 
     wc = c.worst_case
     bounds = c.bounds()
+    periodic = periodic_parameters(c.names, bounds)
     reqs = {r.id: r for r in ev.requirements}
-    ids = wc.requirements or tuple(reqs)
-    corner_rows: dict[int, dict] = {}
-    corners = box_corners(bounds) if wc.corners else []
-    if corners:
-        engine.run(
-            task,
-            [(k, tuple(x)) for k, x in enumerate(corners)],
-            on_row=lambda r: corner_rows.__setitem__(r["sample"], r),
-        )
+    seen: dict[tuple[float, ...], dict | None] = {}  # point -> its values (None: raised)
 
-    def signed(v: float | None, sign: float) -> float:
-        return -math.inf if v is None else sign * float(v)
+    def batch(xs) -> list[dict | None]:  # noqa: ANN001
+        keys = [tuple(map(float, x)) for x in xs]
+        new = list(dict.fromkeys(k for k in keys if k not in seen))
+        for k, r in zip(new, run_points(engine, task, new), strict=True):
+            seen[k] = r["values"] if r["status"] == "ok" else None
+        return [seen[k] for k in keys]
 
+    corners = box_corners(bounds, periodic) if wc.corners else []
+    corner_rows = batch(corners)
     found = []
-    for rid in ids:
+    for rid in wc.requirements or tuple(reqs):
         sign = 1.0 if reqs[rid].sense == "min" else -1.0
 
-        def f(x: np.ndarray, rid: str = rid, sign: float = sign) -> float:
-            return signed(ev.evaluate(dict(zip(c.names, map(float, x), strict=True)))[rid], sign)
+        def signed(v: dict | None, rid: str = rid, sign: float = sign) -> float:
+            return -math.inf if v is None or v.get(rid) is None else sign * float(v[rid])
 
-        ok = [r for r in rows if r["status"] == "ok"]
-        ok.sort(key=lambda r: signed(r["values"].get(rid), sign))
-        starts = [np.array([r["parameters"][n] for n in c.names]) for r in ok[: wc.starts]]
-        if starts:  # and the corner the rank correlations point at, from the worst sample
-            y = [signed(r["values"].get(rid), sign) for r in ok]
-            rho = [spearman([r["parameters"][n] for r in ok], y) for n in c.names]
-            starts.append(sensitivity_corner(starts[0], bounds, rho))
-        cv = [signed(corner_rows[k]["values"].get(rid), sign) for k in range(len(corners))]
+        def f(x: np.ndarray, signed=signed) -> float:  # noqa: ANN001
+            return signed(ev.evaluate(dict(zip(c.names, map(float, x), strict=True))))
+
+        ok = sorted((r for r in rows if r["status"] == "ok"), key=lambda r: signed(r["values"]))
+        g = GlobalSearch(
+            evaluations=wc.global_evaluations, population=wc.population,
+            seed=(c.seed, zlib.crc32(rid.encode())),
+        )  # fmt: skip
         w = worst_case(
-            f, bounds, starts=starts, corners=bool(corners), corner_values=cv or None,
-            max_evaluations=wc.max_evaluations,
+            f, bounds, starts=_starts(c, ok, signed, bounds, wc.starts), corners=bool(corners),
+            corner_values=[signed(v) for v in corner_rows] or None, periodic=periodic,
+            max_evaluations=wc.max_evaluations, global_search=g,
+            evaluate_many=lambda xs, signed=signed: [signed(v) for v in batch(xs)],
         )  # fmt: skip
         value = None if not math.isfinite(w.value) else sign * w.value
+        n = w.evaluations + len(corners)
         found.append(
             {
                 "id": rid,
@@ -304,11 +308,28 @@ def _worst_cases(c, ev, rows, out: Path, task, engine) -> None:  # noqa: ANN001
                 and (value >= reqs[rid].limit if sign > 0 else value <= reqs[rid].limit),
                 "parameters": dict(zip(c.names, map(float, w.x), strict=True)),
                 "origin": w.origin,
-                "evaluations": w.evaluations + len(corners),
+                "evaluations": n,
+                "global_evaluations": w.global_evaluations,
                 "campaign_min" if sign > 0 else "campaign_max": (
                     ok[0]["values"].get(rid) if ok else None
                 ),
             }
         )
-        print(f"  worst {rid}: {value} ({w.origin}, {w.evaluations + len(corners)} evaluations)")
+        print(f"  worst {rid}: {value} ({w.origin}, {n} evaluations, {w.global_evaluations} global)")
     write_json(out / "worst_case.json", {"campaign": c.name, "worst": found})
+
+
+def _starts(c, ok: list, signed, bounds, n: int) -> list:  # noqa: ANN001
+    """The ``n`` worst samples (``ok``, worst first) and the corner their rank correlations
+    point at from the worst one (:func:`acs.campaign.worst.sensitivity_corner`)."""
+    import numpy as np
+
+    from acs.campaign.statistics import spearman
+    from acs.campaign.worst import sensitivity_corner
+
+    starts = [np.array([r["parameters"][k] for k in c.names]) for r in ok[:n]]
+    if starts:
+        y = [signed(r["values"]) for r in ok]
+        rho = [spearman([r["parameters"][k] for r in ok], y) for k in c.names]
+        starts.append(sensitivity_corner(starts[0], bounds, rho))
+    return starts

@@ -127,7 +127,9 @@ def _worst_case(top: Table) -> WorstCaseSettings | None:
     if not top.has("worst_case"):
         return None
     t = top.table("worst_case")
-    t.check_keys(("requirements", "starts", "corners", "max_evaluations"))
+    t.check_keys(
+        ("requirements", "starts", "corners", "max_evaluations", "global_evaluations", "population")
+    )
     reqs = _strings(t, "requirements")
     corners = t.data.get("corners", True)
     if not isinstance(corners, bool):
@@ -137,7 +139,24 @@ def _worst_case(top: Table) -> WorstCaseSettings | None:
         starts=t.integer("starts", default=3, low=0),
         corners=corners,
         max_evaluations=t.integer("max_evaluations", default=60, low=1),
+        global_evaluations=t.integer("global_evaluations", default=1000, low=0, high=10_000_000),
+        population=_population(t),
     )
+
+
+def _population(t: Table) -> int:
+    """``population``: 0 (automatic) or the members of the differential evolution, >= 5
+    (its mutation draws 3 others) and within ``global_evaluations``."""
+    n = t.integer("population", default=0, low=0)
+    budget = t.integer("global_evaluations", default=1000, low=0, high=10_000_000)
+    if 0 < n < 5:
+        raise t.error(f"{t.name('population')} must be 0 (automatic) or >= 5, got {n}")
+    if budget and n > budget:
+        raise t.error(
+            f"{t.name('population')} must be <= {t.name('global_evaluations')} ({budget}), "
+            f"got {n}"
+        )
+    return n
 
 
 def _flag(t: Table, key: str) -> bool:

@@ -35,3 +35,29 @@ class Synthetic:
 
 def make(raise_above=math.inf, kill_once=""):
     return Synthetic(raise_above=raise_above, kill_once=kill_once)
+
+
+#: The narrow well of the global-phase tests: a linear trend ``B . x`` (lowest at the
+#: corner ``x = 0``) and a paraboloid well of depth ``DEPTH`` and radius ``RADIUS`` around
+#: ``CENTRE`` (a 1/400 of the unit box in 4 dimensions).
+B = (0.2, 0.3, 0.25, 0.15)
+CENTRE = (0.62, 0.71, 0.33, 0.55)
+DEPTH, RADIUS = 1.0, 0.15
+
+
+def well(x) -> float:
+    """``B . x - DEPTH max(0, 1 - |x - CENTRE|^2 / RADIUS^2)``."""
+    r2 = sum((xi - ci) ** 2 for xi, ci in zip(x, CENTRE, strict=True))
+    return sum(b * xi for b, xi in zip(B, x, strict=True)) - DEPTH * max(0.0, 1.0 - r2 / RADIUS**2)
+
+
+@dataclass(frozen=True)
+class Well:
+    """:func:`well` as a campaign evaluator of parameters ``x0..x3`` (quantity ``q``)."""
+
+    def evaluate(self, p):
+        return {"q": well([p[f"x{j}"] for j in range(len(B))])}
+
+
+def make_well():
+    return Well()
