@@ -38,7 +38,7 @@ from scipy.stats import qmc
 Batch = Callable[[Sequence[np.ndarray]], Sequence[float | None]]
 
 #: The differential evolution sees an unstable point (``-inf``) as this finite value.
-_WORST_FINITE = -1e300
+_WORST_FINITE = -1e100  # its square (the convergence measure) stays finite
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -169,18 +169,26 @@ def _polish(
     for v0, x0, origin in seeds:
         if not math.isfinite(v0):
             continue  # already the worst possible
+        # the best point Powell evaluated (with bounds its final point may be a worse one)
+        seen = [v0, x0]
+
+        def g(z: np.ndarray, seen: list = seen) -> float:
+            x = full(z)
+            v = safe(x)
+            if v < seen[0]:
+                seen[:] = [v, x]
+            return v
+
         z0 = (x0[free] - lo[free]) / span[free]
-        res = optimize.minimize(
-            lambda z: safe(full(z)),
+        optimize.minimize(
+            g,
             np.clip(z0, 0.0, 1.0),
             method="Powell",
             bounds=box,
             options={"maxfev": max_evaluations, "xtol": 1e-9, "ftol": 1e-12},
         )
-        x = full(res.x)
-        v = safe(x)
-        if v < best[0]:
-            best = (v, x, f"local from {origin}")
+        if seen[0] < best[0]:
+            best = (seen[0], seen[1], f"local from {origin}")
     return best
 
 

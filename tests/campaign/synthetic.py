@@ -37,18 +37,23 @@ def make(raise_above=math.inf, kill_once=""):
     return Synthetic(raise_above=raise_above, kill_once=kill_once)
 
 
-#: The narrow well of the global-phase tests: a linear trend ``B . x`` (lowest at the
-#: corner ``x = 0``) and a paraboloid well of depth ``DEPTH`` and radius ``RADIUS`` around
-#: ``CENTRE`` (a 1/400 of the unit box in 4 dimensions).
-B = (0.2, 0.3, 0.25, 0.15)
-CENTRE = (0.62, 0.71, 0.33, 0.55)
-DEPTH, RADIUS = 1.0, 0.15
+#: The narrow well of the global-phase tests, in the plane of ``x0, x1`` (a Gaussian dip of
+#: width ``WIDTH`` at ``CENTRE`` on the rising trend ``TREND + SLOPE (x0 + x1)``), scaled by
+#: ``1 + (1 - x2) + (1 - x3)``: where the dip makes it negative the worst has ``x2 = x3 = 0``,
+#: elsewhere ``x2 = x3 = 1``, so a local search that starts outside the dip stays out.
+CENTRE = (0.47, 0.62)
+TREND, SLOPE, WIDTH = 0.2, 0.1, 0.05
+
+
+def dip(u) -> float:
+    """``TREND + SLOPE (u0 + u1) - exp(-|u - CENTRE|^2 / (2 WIDTH^2))``."""
+    r2 = (u[0] - CENTRE[0]) ** 2 + (u[1] - CENTRE[1]) ** 2
+    return TREND + SLOPE * (u[0] + u[1]) - math.exp(-r2 / (2 * WIDTH**2))
 
 
 def well(x) -> float:
-    """``B . x - DEPTH max(0, 1 - |x - CENTRE|^2 / RADIUS^2)``."""
-    r2 = sum((xi - ci) ** 2 for xi, ci in zip(x, CENTRE, strict=True))
-    return sum(b * xi for b, xi in zip(B, x, strict=True)) - DEPTH * max(0.0, 1.0 - r2 / RADIUS**2)
+    """``dip(x0, x1) (1 + (1 - x2) + (1 - x3))``."""
+    return dip(x[:2]) * (1.0 + (1.0 - x[2]) + (1.0 - x[3]))
 
 
 @dataclass(frozen=True)
@@ -56,7 +61,7 @@ class Well:
     """:func:`well` as a campaign evaluator of parameters ``x0..x3`` (quantity ``q``)."""
 
     def evaluate(self, p):
-        return {"q": well([p[f"x{j}"] for j in range(len(B))])}
+        return {"q": well([p[f"x{j}"] for j in range(4)])}
 
 
 def make_well():
