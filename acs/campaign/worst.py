@@ -263,7 +263,9 @@ def box_corners(bounds: np.ndarray, periodic: Sequence[bool] = ()) -> list[np.nd
     wrap = list(periodic) + [False] * (len(b) - len(periodic))
     return [
         np.array(c)
-        for c in itertools.product(*[(lo,) if w else (lo, hi) for (lo, hi), w in zip(b, wrap)])
+        for c in itertools.product(
+            *[(lo,) if w else (lo, hi) for (lo, hi), w in zip(b, wrap, strict=True)]
+        )
     ]
 
 

@@ -315,7 +315,9 @@ def _worst_cases(c, ev, rows, out: Path, task, engine) -> None:  # noqa: ANN001
                 ),
             }
         )
-        print(f"  worst {rid}: {value} ({w.origin}, {n} evaluations, {w.global_evaluations} global)")
+        print(
+            f"  worst {rid}: {value} ({w.origin}, {n} evaluations, {w.global_evaluations} global)"
+        )
     write_json(out / "worst_case.json", {"campaign": c.name, "worst": found})
 
 

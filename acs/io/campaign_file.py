@@ -153,8 +153,7 @@ def _population(t: Table) -> int:
         raise t.error(f"{t.name('population')} must be 0 (automatic) or >= 5, got {n}")
     if budget and n > budget:
         raise t.error(
-            f"{t.name('population')} must be <= {t.name('global_evaluations')} ({budget}), "
-            f"got {n}"
+            f"{t.name('population')} must be <= {t.name('global_evaluations')} ({budget}), got {n}"
         )
     return n
 

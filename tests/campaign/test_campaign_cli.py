@@ -47,6 +47,22 @@ def _param(name="delay_s", dist="uniform", extra="low = 0.01\nhigh = 0.05"):
         ('requirements = ["slew-torque"]\n' + _param(), "not a loop requirement"),
         ("[statistics]\nconfidence = 1.5\n" + _param(), "statistics.confidence must be in"),
         ("", "missing required key 'parameter'"),
+        (
+            "[worst_case]\npopulation = 3\n" + _param(),
+            "worst_case.population must be 0 (automatic) or >= 5, got 3",
+        ),
+        (
+            "[worst_case]\nglobal_evaluations = -1\n" + _param(),
+            "worst_case.global_evaluations must be in [0, 10000000], got -1",
+        ),
+        (
+            "[worst_case]\nglobal_evaluations = 10\npopulation = 20\n" + _param(),
+            "worst_case.population must be <= worst_case.global_evaluations (10), got 20",
+        ),
+        (
+            "[worst_case]\nglobal_evals = 10\n" + _param(),
+            "unknown key 'worst_case.global_evals' (did you mean 'global_evaluations'?)",
+        ),
     ],
 )
 def test_bad_input_exit_2_names_file_and_field(tmp_path, capsys, body, message):

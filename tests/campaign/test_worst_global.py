@@ -10,7 +10,6 @@ import math
 import cloudpickle
 import numpy as np
 import pytest
-
 from scipy import optimize
 
 from acs.campaign.engine import Engine, Task, run_points
