@@ -116,23 +116,17 @@ def _derived(tmp_path: Path, name: str, **edits: str) -> Path:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: the search finds 6.48 dB (Powell from the rank-correlation corner, 437 "
-    "evaluations) against the 1000-sample Monte Carlo minimum 5.23 dB, a single sample in a "
-    "narrow region (hinge ~90 deg, lowest frequencies and damping, shortest delay; the "
-    "next-worst sample 6.39 dB): a local search from 200 samples misses it; needs a global "
-    "phase (e.g. differential evolution on the engine)",
-)
 def test_worst_case_on_the_seed_design_is_no_better_than_1000_monte_carlo_samples(tmp_path):
     """The issue's acceptance: on the seed design the worst rigid-body gain margin found by
     the worst-case search is <= the minimum over 1000 Monte Carlo samples. The search does
     not see those samples: it runs on the bundled campaign (200 Latin-hypercube samples,
-    another seed) — the 128 corners of the box, then Powell from the worst corner, the 3
-    worst of its samples and the corner their rank correlations point at — so a search no
-    better than random sampling fails. (A first version searching from 8 samples only found
-    7.43 dB against 5.23 dB for the Monte Carlo minimum, at an interior hinge angle near
-    90 deg with the lowest frequencies and damping: corners alone miss it.)
+    another seed) — the 64 corners of the box (the hinge angle is periodic), the global
+    phase (differential evolution, seeded with the worst corners and samples), then Powell
+    from the worst corner, the 3 worst of its samples, the corner their rank correlations
+    point at and the global phase's best — so a search no better than random sampling
+    fails. (Without the global phase it found 6.48 dB against 5.23 dB for the Monte Carlo
+    minimum, a single sample at an interior hinge angle near 90 deg with the lowest
+    frequencies and damping: corners and local searches from 200 samples miss it.)
     Margin-only (rigid-gm), on the fast path; the worst point must re-evaluate on its own
     to the reported value, bit for bit."""
     from acs.cli.campaign import load_evaluator
