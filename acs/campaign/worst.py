@@ -109,11 +109,10 @@ def worst_case(
             return -math.inf
 
     def many(xs: list[np.ndarray]) -> list[float]:
-        count[0] += len(xs)
         count[1] += len(xs)
         if evaluate_many is None:
-            count[0] -= len(xs)
             return [safe(x) for x in xs]
+        count[0] += len(xs)
         out = [value(v) for v in evaluate_many(xs)]
         if len(out) != len(xs):
             raise RuntimeError(f"evaluate_many returned {len(out)} values for {len(xs)} points")
