@@ -166,3 +166,27 @@ def test_one_sample_full_output_and_exit_1(tmp_path, capsys):
     assert "[FAIL] rigid-gm" in text
     assert main(["campaign", str(p), "--sample", "7"]) == 2
     assert "--sample must be in [0, 1], got 7" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_worst_case_search_is_the_same_in_process_and_on_two_workers(tmp_path, capsys):
+    # the whole search (shared corners, the global phase's generations on the engine, the
+    # local polish here) on a small box: the same worst point, bit for bit, in-process and
+    # on a real 2-worker LocalCluster; the point re-evaluates to its value on its own
+    load_evaluator.cache_clear()
+    body = 'samples = 6\nseed = 4\nrequirements = ["rigid-gm"]\n'
+    body += _param() + _param("hinges.angle_deg", extra="low = -180.0\nhigh = 180.0")
+    body += _param("appendages.freq_scale", extra="low = 0.8\nhigh = 1.2")
+    body += "[worst_case]\nglobal_evaluations = 30\npopulation = 10\nmax_evaluations = 8\n"
+    p = _write(tmp_path, body)
+    found = []
+    for extra in ([], ["--workers", "2"]):
+        out = tmp_path / f"out{len(extra)}"
+        assert main(["campaign", str(p), "--out", str(out), "--no-progress", *extra]) in (0, 1)
+        found.append(json.loads((out / "worst_case.json").read_text())["worst"])
+    assert json.dumps(found[0]) == json.dumps(found[1])
+    (w,) = found[0]
+    # 4 corners (the hinge angle periodic: 2 x 1 x 2), 30 in the global phase
+    assert w["global_evaluations"] == 30 and w["evaluations"] > 34
+    _, ev = load_evaluator(str(p.resolve()))
+    assert ev.evaluate(w["parameters"])["rigid-gm"] == w["value"]
