@@ -137,8 +137,8 @@ def worst_case(
     best = min(cands, key=lambda t: t[0]) if cands else (math.inf, lo.copy(), "none")
     if np.any(free):
         best = _polish(safe, b, free, wrap, seeds, best, max_evaluations)
-    if best[2] in ("global", "none") and math.isfinite(best[0]):
-        best = (safe(best[1]), best[1], best[2])  # its value by f itself, here
+    if best[2] in ("global", "corner") and math.isfinite(best[0]):
+        best = (safe(best[1]), best[1], best[2])  # a batch's value: by f itself, here
     return WorstPoint(
         x=best[1], value=best[0], origin=best[2], evaluations=count[0],
         global_evaluations=count[1],
