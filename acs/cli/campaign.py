@@ -94,12 +94,15 @@ def _evaluator_only(campaign_path: str, samples: int | None = None):  # noqa: AN
 
 
 @memoised("cli.campaign_loop_evaluators", maxsize=4)
-def _loop_only(campaign_path: str, samples: int | None = None):  # noqa: ANN201
-    """The evaluator without its flights (the worst-case search is over loop quantities)."""
+def _loop_only(campaign_path: str, samples: int | None = None, only: tuple[str, ...] = ()):  # noqa: ANN201
+    """The evaluator without its flights and, when ``only`` names some, with those loop
+    requirements alone (the worst-case search's: a margin-only search does not pay for
+    the flexible-mode assessment)."""
     from dataclasses import replace
 
     ev = load_evaluator(campaign_path, samples)[1]
-    return ev if ev.flights is None else replace(ev, flights=None)
+    reqs = tuple(r for r in ev.requirements if not only or r.id in only)
+    return replace(ev, flights=None, requirements=reqs)
 
 
 def _header(c, ev) -> dict:  # noqa: ANN001
@@ -190,8 +193,9 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
     out = args.out or Path("reports") / "campaigns" / c.name
     if args.sample is not None:
         return _one(c, ev, args.sample)
+    only = c.worst_case.requirements if c.worst_case is not None else ()
     if args.worst is not None:
-        return _worst_point(c, ev, out, args.worst)
+        return _worst_point(c, _loop_only(path, args.samples, only), out, args.worst)
     store = ResultStore(out, _header(c, ev), resume=args.resume)
     todo = [k for k in range(c.count) if k not in store.rows]
     task = Task(
@@ -223,7 +227,9 @@ def _run(args: argparse.Namespace, engine) -> int:  # noqa: ANN001
     write_json(out / "summary.json", summary)
     _print_summary(summary)
     if c.worst_case is not None and not args.no_worst_case:
-        loop_task = Task(make=functools.partial(_loop_only, path, args.samples), names=c.names)
+        loop_task = Task(
+            make=functools.partial(_loop_only, path, args.samples, only), names=c.names
+        )
         _worst_cases(c, loop_task.make(), rows, out, loop_task, engine)
     print(f"results: {out}")
     return 1 if summary["passed"] is False else 0
