@@ -110,6 +110,7 @@ class Engine:
         self._client: Any = None
         self._cluster: Any = None
         self._shared: dict[int, Any] = {}
+        self._batches = 0  # numbers every run's keys: an earlier run's may not be forgotten yet
 
     @property
     def local(self) -> bool:
@@ -182,9 +183,10 @@ class Engine:
             self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
         shared = self._shared[id(ev)][1]
         size = batch_size(len(todo), sum(client.nthreads().values()))
+        self._batches += 1
         futures = [
             client.submit(_batch, task, todo[i : i + size], shared,
-                          key=f"acs-samples-{todo[i][0]}-{id(task)}-{id(todo)}", pure=False)
+                          key=f"acs-samples-{todo[i][0]}-{id(task)}-{self._batches}", pure=False)
             for i in range(0, len(todo), size)
         ]  # fmt: skip
         for fut in as_completed(futures):
@@ -231,6 +233,15 @@ def batch_size(n_samples: int, n_threads: int) -> int:
     keeps the others waiting for at most 1/16 of the run; a lost worker loses at most one
     task's samples (recomputed elsewhere, to the same rows)."""
     return max(1, min(4, n_samples // (16 * max(n_threads, 1))))
+
+
+def run_points(engine: Engine, task: Task, points: Iterable[tuple[float, ...]]) -> list[Row]:
+    """The rows of ``points`` (parameter values), in their order, through ``engine``
+    (numbered from 0 in the order given)."""
+    rows: dict[int, Row] = {}
+    todo = [(k, tuple(map(float, x))) for k, x in enumerate(points)]
+    engine.run(task, todo, on_row=lambda r: rows.__setitem__(r["sample"], r))
+    return [rows[k] for k in range(len(todo))]
 
 
 def run_samples(
@@ -294,4 +305,4 @@ class Progress:
         self.write(f"\r{self.done}/{self.total} samples, {self.failed} failing, ETA {eta:6.0f} s")
 
 
-__all__ = ["Engine", "Progress", "Row", "Task", "batch_size", "run_samples"]
+__all__ = ["Engine", "Progress", "Row", "Task", "batch_size", "run_points", "run_samples"]
