@@ -92,6 +92,7 @@ def margin_sweep(
     parameters: tuple[str, ...] = ("value",),
     settings: AnalysisSettings | None = None,
     keep_analyses: bool = False,
+    analyse: Callable[..., LoopAnalysis] = analyse_loop,
 ) -> SweepResult:
     """Analyse ``build(*v)`` for every ``v`` in ``values`` and name the worst case.
 
@@ -103,6 +104,8 @@ def margin_sweep(
     settings : analysis settings (default: :class:`AnalysisSettings` without the
         flexible-mode assessment, which a dispersion sweep replaces).
     keep_analyses : also return each point's full :class:`LoopAnalysis`.
+    analyse : ``analyse(loop, settings=...)`` of one point (default :func:`analyse_loop`;
+        a caller may wrap it, e.g. to run it with one BLAS thread).
     """
     settings = settings or AnalysisSettings(flexible=None)
     pts, analyses = [], []
@@ -114,7 +117,7 @@ def margin_sweep(
             raise AcsInputError(
                 f"margin_sweep: value {vv} has {len(vv)} entries for parameters {parameters}"
             )
-        a = analyse_loop(build(*vv), settings=settings)
+        a = analyse(build(*vv), settings=settings)
         pts.append(
             SweepPoint(values=vv, stable=a.stability.stable, message=a.message, summary=a.summary())
         )

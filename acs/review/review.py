@@ -49,6 +49,7 @@ from acs.analysis import (
     time_response,
 )
 from acs.analysis.results import Result
+from acs.blas import single_threaded
 from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec, Quantity
 from acs.errors import AcsInputError
@@ -224,8 +225,16 @@ def design_loop(
     )
 
 
+def _analyse(loop: FeedbackLoop, *, settings: AnalysisSettings) -> LoopAnalysis:
+    """:func:`analyse_loop` with one BLAS thread (:func:`acs.blas.single_threaded`: its
+    small-matrix work never splits, the idle threads would only spin on the other core).
+    The loop's plant is built outside, with the library's threads."""
+    with single_threaded():
+        return analyse_loop(loop, settings=settings)
+
+
 def _analyse_nominal(loop: FeedbackLoop, dispersion: float) -> LoopAnalysis:
-    return analyse_loop(
+    return _analyse(
         loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=dispersion))
     )
 
@@ -368,10 +377,8 @@ def review_design(
     checks = [_stability("stable-design-plant", "design plant", a)]
     full = None
     if s.full_model:
-        full = analyse_loop(
-            design_loop(d, d.continuous_loop_plant_at(sc, full=True)),
-            settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
-        )
+        full_loop = design_loop(d, d.continuous_loop_plant_at(sc, full=True))
+        full = _analyse(full_loop, settings=AnalysisSettings(points=(LoopPoint.INPUT,)))
         checks.append(_stability("stable-full-model", "full linear model", full))
     clock.mark("full model", 0.45)
     sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
@@ -429,7 +436,10 @@ def _nominal(
     if a.stability.stable and a.flexible is not None:
         flexible[disp[0]] = a.flexible
         for x in disp[1:]:
-            flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
+            with single_threaded():
+                flexible[x] = flexible_modes(
+                    loop, uncertainty=ModeUncertainty(freq_uncertainty=x)
+                )
     return a, flexible
 
 
@@ -458,6 +468,7 @@ def _hinge_sweep(
         parameters=("hinge_angle_rad",),
         settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
         keep_analyses=bool(over),
+        analyse=_analyse,
     )
     return sweep, hinged
 
@@ -474,6 +485,7 @@ def _dispersion_sweep(d: ControllerDesign, sc: Spacecraft, s: ReviewSettings) ->
         list(s.dispersion_sweep),
         parameters=("freq_scale", "zeta_scale"),
         settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+        analyse=_analyse,
     )
 
 
