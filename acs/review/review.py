@@ -53,6 +53,7 @@ from acs.blas import single_threaded
 from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec, Quantity
 from acs.errors import AcsInputError
+from acs.forked import fork_call
 from acs.hardware.actuators import ActuatorSet, IdealTorque
 from acs.model.attitude import IDENTITY, from_rotvec
 from acs.model.spec import Spacecraft
@@ -372,29 +373,34 @@ def review_design(
     clock.mark("design", 0.1)
     plant = d.continuous_loop_plant()
     loop = design_loop(d, plant, d.plant.dispersion_shares())
-    a, flexible = _nominal(loop, _dispersions(spec))
-    clock.mark("analysis", 0.3)
+    # the full model and the dispersion sweep on the other core (acs.forked), meanwhile the
+    # nominal analysis, the hinge sweep, the step and the flights here
+    side = fork_call(lambda: _side_stages(d, sc, s))
+    try:
+        a, flexible = _nominal(loop, _dispersions(spec))
+        clock.mark("analysis", 0.3)
+        sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
+        clock.mark("hinge sweep", 0.5)
+        step = (
+            _step(d, sc, loop, list(plant.state_labels), s)
+            if s.step_deg > 0 and a.stability.stable
+            else None
+        )
+        clock.mark("step", 0.55)
+        flights = _flights(d, sc, scenarios, clock.say) if s.fly else []
+        clock.mark("flights", 0.85)
+        results = _requirements(spec, s, a, flexible, sweep, flights)
+        clock.mark("requirements", 0.9)
+        full, dispersion, side_timings = side.result()
+        clock.mark("waiting for the other core", 1.0)
+    finally:
+        side.cancel()
+    clock.timings.update(side_timings)  # their own wall times, overlapping the above
     checks = [_stability("stable-design-plant", "design plant", a)]
-    full = None
-    if s.full_model:
-        full_loop = design_loop(d, d.continuous_loop_plant_at(sc, full=True))
-        full = _analyse(full_loop, settings=AnalysisSettings(points=(LoopPoint.INPUT,)))
+    if full is not None:
         checks.append(_stability("stable-full-model", "full linear model", full))
-    clock.mark("full model", 0.45)
-    sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
-    clock.mark("hinge sweep", 0.55)
-    dispersion = _dispersion_sweep(d, sc, s) if s.dispersion_sweep and a.stability.stable else None
-    clock.mark("dispersion sweep", 0.62)
-    step = (
-        _step(d, sc, loop, list(plant.state_labels), s)
-        if s.step_deg > 0 and a.stability.stable
-        else None
-    )
-    clock.mark("step", 0.65)
-    flights = _flights(d, sc, scenarios, clock.say) if s.fly else []
-    clock.mark("flights", 0.95)
-    results = _requirements(spec, s, a, flexible, sweep, flights)
-    clock.mark("requirements", 1.0)
+    if not a.stability.stable:  # computed on the other core meanwhile; not reported
+        dispersion = None
     return DesignReview(
         spec=spec,
         design=d,
@@ -411,6 +417,25 @@ def review_design(
         checks=tuple(checks),
         timings=clock.timings,
     )
+
+
+def _side_stages(
+    d: ControllerDesign, sc: Spacecraft, s: ReviewSettings
+) -> tuple[LoopAnalysis | None, SweepResult | None, dict[str, float]]:
+    """The stages that need nothing from the nominal analysis: the full-model analysis
+    and the dispersion sweep (the caller drops the sweep of an unstable design), with
+    their wall times."""
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    full = None
+    if s.full_model:
+        full_loop = design_loop(d, d.continuous_loop_plant_at(sc, full=True))
+        full = _analyse(full_loop, settings=AnalysisSettings(points=(LoopPoint.INPUT,)))
+    timings["full model"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dispersion = _dispersion_sweep(d, sc, s) if s.dispersion_sweep else None
+    timings["dispersion sweep"] = time.perf_counter() - t0
+    return full, dispersion, timings
 
 
 class _Stages:
