@@ -9,7 +9,8 @@ both libraries run one thread; outside, the count is what it was (the user's
 ``OPENBLAS_NUM_THREADS`` or the library default), so the large factorisations of model
 building keep their threads and their bits.
 
-Found by the libraries' own exported setters (``scipy_openblas_set_num_threads64_``,
+``ACS_SINGLE_BLAS=0`` turns it off (the blocks keep the library's threads: the previous
+behaviour, for benchmarks). Found by the libraries' own exported setters (``scipy_openblas_set_num_threads64_``,
 ``scipy_openblas_set_num_threads``...) in the shared objects numpy and scipy load; where
 none is found (another BLAS, a static build) the block runs unchanged.
 """
@@ -68,7 +69,7 @@ def _libraries() -> list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]]:
 def single_threaded() -> Iterator[None]:
     """Run the block with one BLAS thread in every OpenBLAS found (nested blocks and
     threads share one setting: the outermost block restores the previous counts)."""
-    libs = _libraries()
+    libs = _libraries() if os.environ.get("ACS_SINGLE_BLAS", "1") != "0" else []
     with _LOCK:
         _DEPTH[0] += 1
         before = [get() for get, _ in libs] if _DEPTH[0] == 1 else None

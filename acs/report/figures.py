@@ -233,7 +233,12 @@ def review_figures(review: DesignReview) -> list[ReportFigure]:
                 "Attitude after a small reference step, normalised per axis (0 before, "
                 "1 at the target), ideal torque and perfect sensors, the design's rate "
                 "and delay; stepinfo (10-90 % rise, 2 % settling, overshoot) of the "
-                "nonlinear response in the legend.",
+                "nonlinear response in the legend."
+                + (
+                    " The nonlinear response was not flown (acs report --no-fly)."
+                    if len(review.step.responses) == 1
+                    else ""
+                ),
                 plot_unit_step(
                     units,
                     title=f"{review.spec.name}: unit attitude step "

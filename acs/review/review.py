@@ -90,7 +90,9 @@ class ReviewSettings:
         (every appendage's cantilever frequencies and damping scaled together; empty: none).
     step_deg : amplitude of the linear/nonlinear step comparison (0: none).
     step_duration_s : its length.
-    fly : fly the design's verification scenarios.
+    fly : fly the design's verification scenarios, and the nonlinear half of the step
+        comparison (without it the step is the linear response alone: the nonlinear model
+        with every mode is a flight, the dearest stage of a large model's review).
     """
 
     full_model: bool = True
@@ -274,7 +276,8 @@ def _step(
     plant_states: list[str],
     s: ReviewSettings,
 ) -> StepComparison:
-    """Linear (design plant) vs nonlinear (all modes) response to a small attitude step."""
+    """Linear (design plant) vs nonlinear (all modes) response to a small attitude step;
+    the linear one alone when ``s.fly`` is false."""
     step = math.radians(s.step_deg) * STEP_AXIS
     cl = loop.closed_loop()
     A, C = np.asarray(cl.A), np.asarray(cl.C)
@@ -291,6 +294,12 @@ def _step(
     t = np.arange(n + 1) * d.dt
     deg = 180.0 / math.pi
     linear = time_response(t, y * deg, names=THETA, label="linear, design plant")
+    if not s.fly:
+        return StepComparison(
+            title=f"{d.spec.name}: {s.step_deg:g} deg attitude step (deg), linear only "
+            "(nonlinear not flown)",
+            responses=(linear,),
+        )
     scn = Scenario(
         name="step",
         duration=n * d.dt,
@@ -462,9 +471,7 @@ def _nominal(
         flexible[disp[0]] = a.flexible
         for x in disp[1:]:
             with single_threaded():
-                flexible[x] = flexible_modes(
-                    loop, uncertainty=ModeUncertainty(freq_uncertainty=x)
-                )
+                flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
     return a, flexible
 
 
