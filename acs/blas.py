@@ -10,9 +10,10 @@ both libraries run one thread; outside, the count is what it was (the user's
 building keep their threads and their bits.
 
 ``ACS_SINGLE_BLAS=0`` turns it off (the blocks keep the library's threads: the previous
-behaviour, for benchmarks). Found by the libraries' own exported setters (``scipy_openblas_set_num_threads64_``,
-``scipy_openblas_set_num_threads``...) in the shared objects numpy and scipy load; where
-none is found (another BLAS, a static build) the block runs unchanged.
+behaviour, for benchmarks). Found by the libraries' own exported setters
+(``scipy_openblas_set_num_threads64_``, ``scipy_openblas_set_num_threads``...) in the
+shared objects numpy and scipy load; where none is found (another BLAS, a static build)
+the block runs unchanged.
 """
 
 from __future__ import annotations
