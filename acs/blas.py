@@ -25,11 +25,21 @@ import os
 import threading
 from collections.abc import Iterator
 
+from acs.memo import Memo
+
 __all__ = ["single_threaded"]
 
-_LOCK = threading.Lock()
-_DEPTH = [0]
-_LIBS: list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]] | None = None  # (get, set)
+
+class _Depth:
+    """How many :func:`single_threaded` blocks are open (the outermost one restores)."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.n = 0
+
+
+_STATE = _Depth()
+_FOUND: Memo[list] = Memo("blas.libraries", maxsize=1)
 _NAMES = (
     ("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
     ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
@@ -39,9 +49,11 @@ _NAMES = (
 
 
 def _libraries() -> list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]]:
-    global _LIBS
-    if _LIBS is not None:
-        return _LIBS
+    """The ``(get, set)`` thread-count functions of every OpenBLAS found (looked up once)."""
+    return _FOUND.get("openblas", _find)
+
+
+def _find() -> list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]]:
     found = []
     try:
         import numpy
@@ -62,7 +74,6 @@ def _libraries() -> list[tuple[ctypes._CFuncPtr, ctypes._CFuncPtr]]:
                     break
     except OSError:
         found = []
-    _LIBS = found
     return found
 
 
@@ -71,17 +82,17 @@ def single_threaded() -> Iterator[None]:
     """Run the block with one BLAS thread in every OpenBLAS found (nested blocks and
     threads share one setting: the outermost block restores the previous counts)."""
     libs = _libraries() if os.environ.get("ACS_SINGLE_BLAS", "1") != "0" else []
-    with _LOCK:
-        _DEPTH[0] += 1
-        before = [get() for get, _ in libs] if _DEPTH[0] == 1 else None
+    with _STATE.lock:
+        _STATE.n += 1
+        before = [get() for get, _ in libs] if _STATE.n == 1 else None
         if before is not None:
             for _, set_ in libs:
                 set_(1)
     try:
         yield
     finally:
-        with _LOCK:
-            _DEPTH[0] -= 1
+        with _STATE.lock:
+            _STATE.n -= 1
             if before is not None:
                 for (_, set_), n in zip(libs, before, strict=True):
                     set_(n)

@@ -41,14 +41,11 @@ T = TypeVar("T")
 
 __all__ = ["Pending", "fork_call", "parallel_available"]
 
-_IN_CHILD = [False]
-
 
 def parallel_available() -> bool:
     """Whether :func:`fork_call` forks (see the module docstring for when it does not)."""
     return (
         hasattr(os, "fork")
-        and not _IN_CHILD[0]
         and (os.cpu_count() or 1) > 1
         and os.environ.get("ACS_PARALLEL", "1") != "0"
     )
@@ -179,7 +176,7 @@ class Pending(Generic[T]):
         pid = os.fork()
         if pid == 0:  # the child: compute, send, leave without running the parent's exits
             os.close(r)
-            _IN_CHILD[0] = True
+            os.environ["ACS_PARALLEL"] = "0"  # a child does not fork again
             code = 0
             try:
                 assert self._fn is not None
