@@ -59,9 +59,11 @@ def phases() -> list[tuple[str, float, float]]:
         spec, progress=lambda st, f: marks.append((st, time.perf_counter(), time.process_time()))
     )
     prev = (w0, c0)
-    for st, w, c in marks:
+    names = {"waiting for the other core": "full model + dispersion sweep"}
+    for k, (st, w, c) in enumerate(marks):
         if st in review.timings:
-            out.append((st, w - prev[0], c - prev[1]))
+            label = "load files" if k == 0 else names.get(st, st)
+            out.append((label, w - prev[0], c - prev[1]))
             prev = (w, c)
     with tempfile.TemporaryDirectory() as tmp:
 
@@ -87,7 +89,7 @@ def run_cli(args: list[str], env: dict[str, str] | None = None) -> tuple[float, 
     t0 = time.perf_counter()
     subprocess.run(
         [sys.executable, "-m", "acs.cli.main", *args],
-        check=False,
+        check=True,
         stdout=subprocess.DEVNULL,
         cwd=ROOT,
         env={**os.environ, **(env or {})},
@@ -129,7 +131,7 @@ def main() -> None:
     print(f"  {'total':28s} {sum(w for _, w, _ in ph):7.2f} s wall {total:7.2f} CPU-s")
     with tempfile.TemporaryDirectory() as tmp:
         t = Path(tmp)
-        seed = [str(SEED_DESIGN), "--force", "--out"]
+        seed = ["report", str(SEED_DESIGN), "--force", "--out"]
         run_cli([*seed, str(t / "warm")])  # fills the disk cache of compiled code
         now = run_cli([*seed, str(t / "now")])
         old = None if args.no_peer else run_cli([*seed, str(t / "old")], PREVIOUS)
@@ -151,7 +153,7 @@ def main() -> None:
             (designs / "scenarios").symlink_to(ROOT / "designs" / "scenarios")
             d = designs / f"seed{args.modes}_pd_notch.toml"
             d.write_text(text)
-            cmd = [str(d), "--no-fly", "--force", "--out"]
+            cmd = ["report", str(d), "--no-fly", "--force", "--out"]
             now = run_cli([*cmd, str(t / "scale_now")])
             old = run_cli([*cmd, str(t / "scale_old")], PREVIOUS) if args.scale_peer else None
             print(_line(f"acs report --no-fly, {args.modes} modes", now, old))
