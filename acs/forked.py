@@ -18,7 +18,9 @@ it itself, serially. An exception of the child is re-raised in the parent (an ac
 builtin exception type with its message; otherwise a RuntimeError with its traceback).
 
 Serial fallback (the function runs in the caller, when its value is asked for): no
-``os.fork`` (Windows), a single CPU, inside a forked child already, or ``ACS_PARALLEL=0``.
+``os.fork`` (Windows), a single CPU, other Python threads running (one of them could hold
+a lock the child would then wait for forever), inside a forked child already, or
+``ACS_PARALLEL=0``.
 Results never depend on which path ran.
 """
 
@@ -30,6 +32,7 @@ import importlib
 import marshal
 import os
 import sys
+import threading
 import traceback
 from collections.abc import Callable
 from pathlib import PurePath
@@ -47,6 +50,7 @@ def parallel_available() -> bool:
     return (
         hasattr(os, "fork")
         and (os.cpu_count() or 1) > 1
+        and threading.active_count() == 1  # no other Python thread may hold a lock
         and os.environ.get("ACS_PARALLEL", "1") != "0"
     )
 
