@@ -49,9 +49,11 @@ from acs.analysis import (
     time_response,
 )
 from acs.analysis.results import Result
+from acs.blas import single_threaded
 from acs.design.controller_design import ControllerDesign, design
 from acs.design.spec import DesignSpec, Quantity
 from acs.errors import AcsInputError
+from acs.forked import fork_call
 from acs.hardware.actuators import ActuatorSet, IdealTorque
 from acs.model.attitude import IDENTITY, from_rotvec
 from acs.model.spec import Spacecraft
@@ -88,7 +90,9 @@ class ReviewSettings:
         (every appendage's cantilever frequencies and damping scaled together; empty: none).
     step_deg : amplitude of the linear/nonlinear step comparison (0: none).
     step_duration_s : its length.
-    fly : fly the design's verification scenarios.
+    fly : fly the design's verification scenarios, and the nonlinear half of the step
+        comparison (without it the step is the linear response alone: the nonlinear model
+        with every mode is a flight, the dearest stage of a large model's review).
     """
 
     full_model: bool = True
@@ -224,8 +228,16 @@ def design_loop(
     )
 
 
+def _analyse(loop: FeedbackLoop, *, settings: AnalysisSettings) -> LoopAnalysis:
+    """:func:`analyse_loop` with one BLAS thread (:func:`acs.blas.single_threaded`: its
+    small-matrix work never splits, the idle threads would only spin on the other core).
+    The loop's plant is built outside, with the library's threads."""
+    with single_threaded():
+        return analyse_loop(loop, settings=settings)
+
+
 def _analyse_nominal(loop: FeedbackLoop, dispersion: float) -> LoopAnalysis:
-    return analyse_loop(
+    return _analyse(
         loop, settings=AnalysisSettings(flexible=ModeUncertainty(freq_uncertainty=dispersion))
     )
 
@@ -264,7 +276,8 @@ def _step(
     plant_states: list[str],
     s: ReviewSettings,
 ) -> StepComparison:
-    """Linear (design plant) vs nonlinear (all modes) response to a small attitude step."""
+    """Linear (design plant) vs nonlinear (all modes) response to a small attitude step;
+    the linear one alone when ``s.fly`` is false."""
     step = math.radians(s.step_deg) * STEP_AXIS
     cl = loop.closed_loop()
     A, C = np.asarray(cl.A), np.asarray(cl.C)
@@ -281,6 +294,12 @@ def _step(
     t = np.arange(n + 1) * d.dt
     deg = 180.0 / math.pi
     linear = time_response(t, y * deg, names=THETA, label="linear, design plant")
+    if not s.fly:
+        return StepComparison(
+            title=f"{d.spec.name}: {s.step_deg:g} deg attitude step (deg), linear only "
+            "(nonlinear not flown)",
+            responses=(linear,),
+        )
     scn = Scenario(
         name="step",
         duration=n * d.dt,
@@ -363,31 +382,34 @@ def review_design(
     clock.mark("design", 0.1)
     plant = d.continuous_loop_plant()
     loop = design_loop(d, plant, d.plant.dispersion_shares())
-    a, flexible = _nominal(loop, _dispersions(spec))
-    clock.mark("analysis", 0.3)
-    checks = [_stability("stable-design-plant", "design plant", a)]
-    full = None
-    if s.full_model:
-        full = analyse_loop(
-            design_loop(d, d.continuous_loop_plant_at(sc, full=True)),
-            settings=AnalysisSettings(points=(LoopPoint.INPUT,)),
+    # the full model and the dispersion sweep on the other core (acs.forked), meanwhile the
+    # nominal analysis, the hinge sweep, the step and the flights here
+    side = fork_call(lambda: _side_stages(d, sc, s))
+    try:
+        a, flexible = _nominal(loop, _dispersions(spec))
+        clock.mark("analysis", 0.3)
+        sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
+        clock.mark("hinge sweep", 0.5)
+        step = (
+            _step(d, sc, loop, list(plant.state_labels), s)
+            if s.step_deg > 0 and a.stability.stable
+            else None
         )
+        clock.mark("step", 0.55)
+        flights = _flights(d, sc, scenarios, clock.say) if s.fly else []
+        clock.mark("flights", 0.85)
+        results = _requirements(spec, s, a, flexible, sweep, flights)
+        clock.mark("requirements", 0.9)
+        full, dispersion, side_timings = side.result()
+        clock.mark("waiting for the other core", 1.0)
+    finally:
+        side.cancel()
+    clock.timings.update(side_timings)  # their own wall times, overlapping the above
+    checks = [_stability("stable-design-plant", "design plant", a)]
+    if full is not None:
         checks.append(_stability("stable-full-model", "full linear model", full))
-    clock.mark("full model", 0.45)
-    sweep, hinged = _hinge_sweep(d, spec, sc, s, a)
-    clock.mark("hinge sweep", 0.55)
-    dispersion = _dispersion_sweep(d, sc, s) if s.dispersion_sweep and a.stability.stable else None
-    clock.mark("dispersion sweep", 0.62)
-    step = (
-        _step(d, sc, loop, list(plant.state_labels), s)
-        if s.step_deg > 0 and a.stability.stable
-        else None
-    )
-    clock.mark("step", 0.65)
-    flights = _flights(d, sc, scenarios, clock.say) if s.fly else []
-    clock.mark("flights", 0.95)
-    results = _requirements(spec, s, a, flexible, sweep, flights)
-    clock.mark("requirements", 1.0)
+    if not a.stability.stable:  # computed on the other core meanwhile; not reported
+        dispersion = None
     return DesignReview(
         spec=spec,
         design=d,
@@ -404,6 +426,25 @@ def review_design(
         checks=tuple(checks),
         timings=clock.timings,
     )
+
+
+def _side_stages(
+    d: ControllerDesign, sc: Spacecraft, s: ReviewSettings
+) -> tuple[LoopAnalysis | None, SweepResult | None, dict[str, float]]:
+    """The stages that need nothing from the nominal analysis: the full-model analysis
+    and the dispersion sweep (the caller drops the sweep of an unstable design), with
+    their wall times."""
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    full = None
+    if s.full_model:
+        full_loop = design_loop(d, d.continuous_loop_plant_at(sc, full=True))
+        full = _analyse(full_loop, settings=AnalysisSettings(points=(LoopPoint.INPUT,)))
+    timings["full model"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    dispersion = _dispersion_sweep(d, sc, s) if s.dispersion_sweep else None
+    timings["dispersion sweep"] = time.perf_counter() - t0
+    return full, dispersion, timings
 
 
 class _Stages:
@@ -429,7 +470,8 @@ def _nominal(
     if a.stability.stable and a.flexible is not None:
         flexible[disp[0]] = a.flexible
         for x in disp[1:]:
-            flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
+            with single_threaded():
+                flexible[x] = flexible_modes(loop, uncertainty=ModeUncertainty(freq_uncertainty=x))
     return a, flexible
 
 
@@ -458,6 +500,7 @@ def _hinge_sweep(
         parameters=("hinge_angle_rad",),
         settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
         keep_analyses=bool(over),
+        analyse=_analyse,
     )
     return sweep, hinged
 
@@ -474,6 +517,7 @@ def _dispersion_sweep(d: ControllerDesign, sc: Spacecraft, s: ReviewSettings) ->
         list(s.dispersion_sweep),
         parameters=("freq_scale", "zeta_scale"),
         settings=AnalysisSettings(flexible=None, points=(LoopPoint.INPUT,)),
+        analyse=_analyse,
     )
 
 

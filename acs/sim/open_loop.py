@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from acs.blas import small_matrix_threads
 from acs.errors import AcsInputError, AcsNumericalError
 from acs.model.nonlinear import NonlinearPlant
 from acs.model.spec import FloatArray
-from acs.sim.blas_threads import small_matrix_threads
 from acs.sim.budget import check_budget
 from acs.sim.compile import CompileDecision
 from acs.sim.etd import RelinPolicy
@@ -297,7 +297,7 @@ def simulate_open_loop(
 
     ``run.refresh`` skips the refreshes of a non-stiff linear part that has not changed
     (:mod:`acs.sim.refresh`); the linear algebra runs with one BLAS thread for small models
-    (:mod:`acs.sim.blas_threads`).
+    (:mod:`acs.blas`).
 
     Segment boundaries must fall on the output grid (they are checked) so that the
     zero-order hold is exact. Each casadi call advances several output samples

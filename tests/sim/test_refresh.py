@@ -1,4 +1,4 @@
-"""The open-loop refresh gate (acs.sim.refresh) and the BLAS thread limit (acs.sim.blas_threads).
+"""The open-loop refresh gate (acs.sim.refresh) and the BLAS thread limit (acs.blas).
 
 Oracles: a stiff plant (the seed satellite) must give the states of the thresholds-only run
 bit for bit (the gate never applies); a non-stiff plant (hub + hinged rigid panel) run with
@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acs.blas import SMALL_ORDER, small_matrix_threads
 from acs.io.model_file import load_model
 from acs.io.openloop_file import load_openloop
 from acs.model.nonlinear import NonlinearPlant
-from acs.sim.blas_threads import SMALL_ORDER, small_matrix_threads
 from acs.sim.etd import RelinPolicy
 from acs.sim.open_loop import OpenLoopRun, simulate_open_loop
 from acs.sim.plant_dynamics import plant_dynamics
