@@ -33,6 +33,7 @@ from acs.analysis import (
     ModeUncertainty,
     analyse_loop,
 )
+from acs.blas import single_threaded
 from acs.campaign.flights import Flights
 from acs.campaign.margins import campaign_analysis
 from acs.campaign.perturb import (
@@ -168,8 +169,13 @@ class Evaluator:
     ) -> dict[str, float | bool | None]:
         """``{requirement id: value, requirement id + ".passed": verdict, "stable": ...}``
         of the sample ``values`` (``None``: no value, e.g. an unstable loop); ``sample``:
-        its index (the noise stream of its flights)."""
-        a, results = self.results(values, sample)
+        its index (the noise stream of its flights). Evaluated with one BLAS thread
+        (:func:`acs.blas.single_threaded`): the small matrices gain nothing from more, the
+        spinning threads of two processes would share two cores (measured: 2 workers as
+        slow as one process), and the rows are then the same bits whatever the BLAS thread
+        count of the process or the worker."""
+        with single_threaded():
+            a, results = self.results(values, sample)
         out: dict[str, float | bool | None] = {}
         if a is not None:
             out["stable"] = bool(a.stability.stable)
