@@ -15,8 +15,13 @@ factorisations of model building keep their threads and their bits.
 
 The limit is set through ``threadpoolctl`` (which finds the BLAS libraries numpy and scipy
 loaded, whatever their build) and restored at the end of the block; nested blocks are
-fine. ``ACS_SINGLE_BLAS=0`` turns it off (the blocks keep the library's threads: the
-previous behaviour, for benchmarks).
+fine. casadi loads an OpenBLAS of its own (``libcasadi-tp-openblas``, for its linear
+solvers) whose name threadpoolctl does not know: it is registered here as an OpenBLAS too.
+Its thread spun beside every open-loop simulation (measured quiet, hub + panel, 1000 s:
+3.2 CPU-s for 1.6 s of wall time; 1.2 CPU-s with ``OPENBLAS_NUM_THREADS=1``).
+
+``ACS_SINGLE_BLAS=0`` turns it off (the blocks keep the library's threads: the previous
+behaviour, for benchmarks).
 """
 
 from __future__ import annotations
@@ -24,18 +29,29 @@ from __future__ import annotations
 import os
 from contextlib import AbstractContextManager, nullcontext
 
-__all__ = ["SMALL_ORDER", "single_threaded", "small_matrix_threads"]
+from threadpoolctl import OpenBLASController, register, threadpool_limits
+
+__all__ = ["SMALL_ORDER", "CasadiOpenBLAS", "single_threaded", "small_matrix_threads"]
 
 #: matrices up to this order run with one BLAS thread in :func:`small_matrix_threads`
 SMALL_ORDER = 256
+
+
+class CasadiOpenBLAS(OpenBLASController):
+    """The OpenBLAS that casadi ships and loads for its linear solvers
+    (``libcasadi-tp-openblas``), whose file name threadpoolctl does not match: controlled
+    as any OpenBLAS (the same exported thread-count functions)."""
+
+    filename_prefixes = ("libcasadi-tp-openblas",)
+
+
+register(CasadiOpenBLAS)
 
 
 def single_threaded() -> AbstractContextManager[object]:
     """Context: one thread in every loaded BLAS library, restored at the end."""
     if os.environ.get("ACS_SINGLE_BLAS", "1") == "0":
         return nullcontext()
-    from threadpoolctl import threadpool_limits
-
     return threadpool_limits(limits=1, user_api="blas")
 
 

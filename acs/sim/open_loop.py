@@ -333,11 +333,13 @@ def simulate_open_loop(
     X[0] = run.x0
     names = tuple(L.state_names())
     _check_finite(X[0], None, 0.0, names)
+    # the march and the invariants at every output sample (numpy's small products: with
+    # two BLAS threads the hub + panel run took 2.6x the CPU of one, measured quiet)
     with small_matrix_threads(L.nx):
         _march(X, run, integ, gate, layout=L, sub=sub, per_call=per_call, progress=progress)
-    for k in range(n_out + 1):
-        W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
-    E, H = _invariants(plant, X, t, names)
+        for k in range(n_out + 1):
+            W[k] = _inputs_at(run, t[k] + 1e-12, L.nw)
+        E, H = _invariants(plant, X, t, names)
     return OpenLoopResult(
         n_refresh_skipped=gate.n_skipped,
         limit_crossings=_limit_crossings(plant, X, t),
