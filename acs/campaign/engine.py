@@ -21,6 +21,7 @@ fetches it from the others.
 
 from __future__ import annotations
 
+import asyncio
 import math
 import os
 import time
@@ -87,6 +88,9 @@ def _where(exc: BaseException) -> str:
     module = tb.tb_frame.f_globals.get("__name__", "?")
     return f" ({module}:{tb.tb_lineno})"
 
+
+#: How often a batch is sent before the cluster's failure is the campaign's.
+MAX_TRIES = 4
 
 #: Imported by every local worker as it starts (while the calling process designs the
 #: controller), so that receiving the evaluator does not import the numerical stack then.
@@ -177,22 +181,45 @@ class Engine:
 
         client = self.client()
         ev = task.make()
-        if id(ev) not in self._shared:
-            # built here, sent once to every worker (not rebuilt per worker: the design is
-            # seconds of work, and every worker then evaluates the same object)
-            self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
-        shared = self._shared[id(ev)][1]
         size = batch_size(len(todo), sum(client.nthreads().values()))
         self._batches += 1
-        futures = [
-            client.submit(_batch, task, todo[i : i + size], shared,
-                          key=f"acs-samples-{todo[i][0]}-{id(task)}-{self._batches}", pure=False)
-            for i in range(0, len(todo), size)
-        ]  # fmt: skip
-        for fut in as_completed(futures):
-            for row in fut.result():
+        chunks = {todo[i][0]: todo[i : i + size] for i in range(0, len(todo), size)}
+        tries = dict.fromkeys(chunks, 0)
+
+        def submit(first: int, fresh: bool = False) -> Any:
+            tries[first] += 1
+            return client.submit(
+                _batch, task, chunks[first], self._share(client, ev, fresh=fresh),
+                key=f"acs-samples-{first}-{id(task)}-{self._batches}-{tries[first]}", pure=False,
+            )  # fmt: skip
+
+        futures = {submit(first): first for first in chunks}
+        done = as_completed(list(futures))
+        for fut in done:
+            first = futures.pop(fut)
+            try:
+                rows = fut.result()
+            except (Exception, asyncio.CancelledError):  # noqa: BLE001 - see below
+                # a sample's own error is a row (Task); this is the cluster's: a batch lost
+                # with its worker, or the evaluator's copies gone with it. Sent again, with
+                # the evaluator sent again too; the rows do not depend on where they ran.
+                if tries[first] >= MAX_TRIES:
+                    raise
+                new = submit(first, fresh=True)
+                futures[new] = first
+                done.add(new)
+                continue
+            for row in rows:
                 on_row(row)
             fut.release()
+
+    def _share(self, client: Any, ev: Evaluates, *, fresh: bool = False) -> Any:
+        """The evaluator's future on the cluster: built here, sent once to every worker (not
+        rebuilt per worker: the design is seconds of work, and every worker then evaluates
+        the same object); ``fresh`` sends it again."""
+        if fresh or id(ev) not in self._shared:
+            self._shared[id(ev)] = (ev, client.scatter(ev, broadcast=True, hash=False))
+        return self._shared[id(ev)][1]
 
     def close(self) -> None:
         if self._pool is None:
