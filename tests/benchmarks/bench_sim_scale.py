@@ -37,18 +37,8 @@ SCENARIO = ROOT / "models" / "scenarios" / "seed_free_motion.toml"
 _ANT = "# ------------------------------------------------------------------------- antenna boom"
 _PAN = "# ------------------------------------------------------------------------- solar panel"
 
-
-def scaled_model(n_modes: int, folder: Path) -> Path:
-    half = n_modes // 2
-    text = re.sub(
-        r"^n_modes = (\d+)",
-        lambda m: f"n_modes = {max(int(m.group(1)), half)}",
-        SEED.read_text(),
-        flags=re.M,
-    )
-    path = folder / f"seed_{n_modes}.toml"
-    path.write_text(text)
-    return path
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_cli_scale import model_file as scaled_model  # noqa: E402  (the same scaled seed)
 
 
 def eight_appendages(folder: Path) -> Path:
